@@ -1,0 +1,17 @@
+"""sodacan: dynamics and chaos of rolling rigid bodies.
+
+Starting with the system of "Chaos in a soda can": an upright cylinder rolling without
+slip on the rim of its flat bottom, made chaotic by an off-centre point mass.
+
+>>> import sodacan
+>>> can = sodacan.Can(m_o=0.3)
+>>> ds = sodacan.simulate(can, [0, 0.3, 3.14159 / 8, -0.8, 3.14159, 0], t_end=10)
+"""
+
+from ._version import __version__ as __version__
+from .cases import CASES as CASES
+from .cases import case as case
+from .engine.simulate import simulate as simulate
+from .model import STATE_NAMES as STATE_NAMES
+from .model import Can as Can
+from .model import RollingModel as RollingModel

@@ -1,0 +1,1 @@
+"""Integration: compiled right-hand sides, variational equations, events, tolerances."""

@@ -1,0 +1,64 @@
+"""An independent integration path through ``scipy.integrate.solve_ivp``.
+
+Uses the model's numpy equations (:meth:`RollingModel.accelerations`, the paper's
+appendix solved by ``numpy.linalg.solve``), none of the generated code: a test oracle
+and cross-check for the compiled engine, and the reference of the benchmarks.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from .solver import Event, Solution
+
+__all__ = ["solve_scipy", "numpy_rhs"]
+
+
+def numpy_rhs(model: Any) -> Any:
+    """``f(t, y)`` of the six states plus quadratures, in numpy."""
+    n_aux = len(model.aux_names)
+
+    def f(t: float, y: np.ndarray) -> np.ndarray:
+        a = model.accelerations(y[:6])
+        out = np.empty(6 + n_aux)
+        out[0], out[1], out[2], out[3], out[4], out[5] = y[1], a[0], y[3], a[1], y[5], a[2]
+        if n_aux:
+            out[6:] = model.aux_rates(y[:6])
+        return out
+
+    return f
+
+
+def solve_scipy(model: Any, y0: Sequence[float], t0: float, t_end: float, t_eval: np.ndarray, *,
+                rtol: float, atol: float, events: Sequence[Event] = (), method: str = "DOP853") -> Solution:
+    """Integrate with ``scipy.integrate.solve_ivp`` and return a :class:`Solution`."""
+    from scipy.integrate import solve_ivp
+
+    def make(e: Event) -> Any:
+        def g(t: float, y: np.ndarray) -> float:
+            return y[e.component] - e.value
+        g.terminal = e.terminal  # type: ignore[attr-defined]
+        g.direction = e.direction  # type: ignore[attr-defined]
+        return g
+
+    res = solve_ivp(numpy_rhs(model), (t0, t_end), np.asarray(y0, float), method=method,
+                    t_eval=t_eval, rtol=rtol, atol=atol, events=[make(e) for e in events] or None)
+    t, y = res.t, res.y.T
+    ev_t, ev_k, ev_y = [], [], []
+    for k, (te, ye) in enumerate(zip(res.t_events or [], res.y_events or [])):
+        for tt, yy in zip(te, ye):
+            ev_t.append(tt), ev_k.append(k), ev_y.append(yy)
+    order = np.argsort(ev_t, kind="stable")
+    status = 1 if res.status == 1 else (0 if res.success else -1)
+    if status == 1:
+        t = np.append(t, res.t_events[ev_k[order[-1]]][-1]) if len(ev_t) else t
+        y = np.vstack([y, np.asarray(ev_y)[order[-1]]]) if len(ev_t) else y
+    n = len(y0)
+    return Solution(t=t, y=y, status=status, t_final=float(t[-1]), y_final=y[-1],
+                    h_last=float("nan"), steps=int(res.nfev // 12), rejected=-1, nfev=int(res.nfev),
+                    h_min=float("nan"), h_max=float("nan"),
+                    event_t=np.asarray(ev_t)[order] if ev_t else np.empty(0),
+                    event_index=np.asarray(ev_k, dtype=np.int64)[order] if ev_k else np.empty(0, np.int64),
+                    event_y=np.asarray(ev_y)[order] if ev_y else np.empty((0, n)), events=tuple(events))

@@ -1,0 +1,109 @@
+"""``simulate``: one trajectory of a model as an ``xarray.Dataset``."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from .._version import __version__
+from .solver import TOPPLE_EVENTS, Solution, solve, time_grid
+
+__all__ = ["simulate", "DEFAULT_TOL", "ENGINES"]
+
+#: rtol = atol of the default run: energy drift ~5e-12 on the Fig. 3 case to t = 100.
+DEFAULT_TOL = 1e-12
+ENGINES = ("dop853", "scipy")
+
+
+def check_run_args(t_end: float, dt: float, tol: float) -> None:
+    """Reject horizons, output steps and tolerances that make no sense."""
+    for name, v in (("t_end", t_end), ("dt", dt), ("tol", tol)):
+        if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    if tol < 1e-15:
+        raise ValueError(f"tol must be >= 1e-15 (double precision), got {tol!r}")
+
+
+def simulate(model: Any, state0: Sequence[float], t_end: float, *, dt: float = 0.01,
+             tol: float = DEFAULT_TOL, engine: str = "dop853", form: str | None = None,
+             stop_on_topple: bool = True, max_steps: int = 50_000_000) -> Any:
+    """Integrate a model from ``state0`` at ``t = 0`` to ``t_end``.
+
+    Parameters
+    ----------
+    model : a model instance, e.g. ``sodacan.Can(m_o=0.3)``.
+    state0 : ``[psi, psi_dot, phi, phi_dot, theta, theta_dot]`` at t = 0.
+    t_end : final time (> 0).
+    dt : spacing of the output grid (the integrator chooses its own steps and fills the
+        grid from its 7th-order dense output).
+    tol : relative and absolute tolerance of the DOP853 error estimate.
+    engine : ``"dop853"`` (compiled, default) or ``"scipy"`` (``solve_ivp`` with numpy
+        right-hand side, the independent oracle; slow).
+    form : which equations of motion, e.g. ``"appendix"`` (default) or ``"derived"``.
+    stop_on_topple : stop when ``phi`` reaches ``pi/2``: the wall lies on the table,
+        which the equations do not know (paper: the can "moves beneath the ground").
+
+    Returns
+    -------
+    xarray.Dataset
+        coordinate ``t``; the six states, the quadratures (``x_G, y_G``), kinematics
+        (``z_G``, contact point ``x_P, y_P``, total centre of mass ``x_com, y_com, z_com``,
+        point mass ``x_E, y_E, z_E``) and ``energy``.  Attributes: the parameters,
+        ``rtol, atol, engine, form, sodacan_version, energy_drift`` (max |E - E0| / |E0|),
+        ``toppled`` (0/1), ``t_topple``, ``t_final``, ``status``, ``steps``, ``rejected``,
+        ``nfev``, ``h_min``, ``h_max``, ``phi_star``, ``E_star``, ``E0``.
+    """
+    import xarray as xr
+
+    y0 = model.check_state(state0)
+    check_run_args(t_end, dt, tol)
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}; choose one of {ENGINES}")
+    n_aux = len(model.aux_names)
+    y_full = np.concatenate([y0, np.zeros(n_aux)])
+    t_eval = time_grid(0.0, float(t_end), float(dt))
+    events = TOPPLE_EVENTS if stop_on_topple else ()
+    if engine == "dop853":
+        sol = solve(model, y_full, 0.0, float(t_end), t_eval, rtol=tol, atol=tol, events=events,
+                    max_steps=max_steps, form=form)
+        engine_name = "sodacan DOP853 (numba, generated from SymPy)"
+    else:
+        from .oracle import solve_scipy
+
+        sol = solve_scipy(model, y_full, 0.0, float(t_end), t_eval, rtol=tol, atol=tol, events=events)
+        engine_name = "scipy.integrate.solve_ivp DOP853 (numpy right-hand side)"
+    return to_dataset(model, sol, tol=tol, engine=engine_name, form=form or model.forms[0], state0=y0)
+
+
+def to_dataset(model: Any, sol: Solution, *, tol: float, engine: str, form: str, state0: np.ndarray) -> Any:
+    """Package a :class:`Solution` of the state system as a Dataset (see :func:`simulate`)."""
+    import xarray as xr
+
+    states = sol.y[:, :6]
+    aux = sol.y[:, 6:]
+    data: dict[str, Any] = {}
+    units = {"psi": "rad", "phi": "rad", "theta": "rad", "psi_dot": "rad/s", "phi_dot": "rad/s",
+             "theta_dot": "rad/s"}
+    for i, name in enumerate(model.state_names):
+        data[name] = ("t", states[:, i], {"units": units.get(name, "")})
+    for i, name in enumerate(model.aux_names):
+        data[name] = ("t", aux[:, i], {"units": "length"})
+    for name, v in model.kinematics(states, aux).items():
+        data[name] = ("t", v, {"units": "length"})
+    E = np.asarray(model.energy(states), dtype=float)
+    data["energy"] = ("t", E, {"units": "energy", "long_name": "total energy T + V"})
+    E0 = float(model.energy(state0))
+    drift = float(np.max(np.abs(E - E0)) / abs(E0)) if E0 != 0 else float(np.max(np.abs(E - E0)))
+    toppled = any(sol.events[k].name == "topple" for k in sol.event_index) if len(sol.event_index) else False
+    t_topple = float(sol.event_t[-1]) if toppled else float("nan")
+    attrs: dict[str, Any] = {"model": model.name, **model.params(), "form": form, "rtol": tol, "atol": tol,
+                             "engine": engine, "sodacan_version": __version__, "energy_drift": drift,
+                             "E0": E0, "toppled": int(toppled), "t_topple": t_topple,
+                             "t_final": float(sol.t[-1]), "status": sol.status, "message": sol.message,
+                             "steps": sol.steps, "rejected": sol.rejected, "nfev": sol.nfev,
+                             "h_min": sol.h_min, "h_max": sol.h_max, "state0": np.asarray(state0, float)}
+    if hasattr(model, "topple_threshold"):
+        attrs["phi_star"], attrs["E_star"] = model.topple_threshold()
+    return xr.Dataset(data, coords={"t": ("t", sol.t, {"units": "time"})}, attrs=attrs)

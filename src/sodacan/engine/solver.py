@@ -1,0 +1,116 @@
+"""Python front of the compiled DOP853 integrator: arguments, events, results."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from .codegen import load_engine_module
+
+__all__ = ["Event", "Solution", "solve", "TOPPLE_EVENTS", "time_grid", "engine_for"]
+
+STATUS_MESSAGES = {0: "reached t_end", 1: "stopped at a terminal event",
+                   -1: "step size became too small", -2: "too many steps (max_steps)"}
+
+
+@dataclass(frozen=True)
+class Event:
+    """A crossing of ``y[component] = value``.
+
+    ``direction``: +1 upward crossings only, -1 downward only, 0 both.
+    ``terminal``: stop the integration at the first such crossing.
+    """
+
+    component: int
+    value: float
+    direction: int = 0
+    terminal: bool = False
+    name: str = ""
+
+
+#: The can's wall lies on the table: phi reaches +pi/2 (or -pi/2).
+TOPPLE_EVENTS = (Event(2, math.pi / 2, +1, True, "topple"), Event(2, -math.pi / 2, -1, True, "topple"))
+
+
+@dataclass
+class Solution:
+    """Result of :func:`solve`: states on the time grid and what happened."""
+
+    t: np.ndarray
+    y: np.ndarray
+    status: int
+    t_final: float
+    y_final: np.ndarray
+    h_last: float
+    steps: int
+    rejected: int
+    nfev: int
+    h_min: float
+    h_max: float
+    event_t: np.ndarray
+    event_index: np.ndarray
+    event_y: np.ndarray
+    events: tuple[Event, ...] = field(default=())
+
+    @property
+    def message(self) -> str:
+        return STATUS_MESSAGES[self.status]
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
+
+
+def time_grid(t0: float, t_end: float, dt: float) -> np.ndarray:
+    """``t0, t0 + dt, ...`` up to ``t_end`` (included; also when not a multiple of dt).
+
+    Grid points are ``t0 + k * dt`` (not accumulated sums), so they are reproducible.
+    """
+    span = t_end - t0
+    direction = 1.0 if span >= 0 else -1.0
+    n = int(math.floor(abs(span) / dt * (1 + 1e-12) + 1e-9))
+    t = t0 + direction * dt * np.arange(n + 1, dtype=np.float64)
+    if abs(t[-1] - t_end) > 1e-9 * max(1.0, abs(t_end)):
+        t = np.append(t, t_end)
+    else:
+        t[-1] = t_end
+    return t
+
+
+def engine_for(model: Any, form: str | None = None) -> Any:
+    """The compiled engine module of a model instance."""
+    return load_engine_module(type(model), form)
+
+
+def solve(model: Any, y0: Sequence[float], t0: float, t_end: float, t_eval: np.ndarray, *,
+          rtol: float, atol: float | np.ndarray, system: str = "state",
+          events: Sequence[Event] = (), h_init: float = 0.0, max_steps: int = 50_000_000,
+          form: str | None = None) -> Solution:
+    """Integrate ``system`` ("state": six states + quadratures; "tangent": the state and
+    tangent vectors) of a model with the compiled DOP853.
+
+    Deterministic: the result depends only on the arguments, bit for bit.
+    """
+    mod = engine_for(model, form)
+    y0 = np.ascontiguousarray(y0, dtype=np.float64)
+    atol_arr = np.broadcast_to(np.asarray(atol, dtype=np.float64), y0.shape).copy()
+    comp = np.array([e.component for e in events], dtype=np.int64)
+    val = np.array([e.value for e in events], dtype=np.float64)
+    dirn = np.array([e.direction for e in events], dtype=np.int64)
+    term = np.array([e.terminal for e in events], dtype=np.bool_)
+    fn = mod.integrate_state if system == "state" else mod.integrate_tangent
+    k, Y, status, t_f, y_f, h_last, stats, ev_t, ev_k, ev_y, _ = fn(
+        y0, float(t0), float(t_end), np.ascontiguousarray(t_eval, dtype=np.float64),
+        model.param_vector(), float(rtol), atol_arr, float(h_init), int(max_steps),
+        comp, val, dirn, term)
+    if status == 1:
+        t = np.append(t_eval[: k - 1], t_f)
+    else:
+        t = np.asarray(t_eval[:k], dtype=np.float64)
+    return Solution(t=t, y=Y[:k], status=int(status), t_final=float(t_f), y_final=y_f,
+                    h_last=float(h_last), steps=int(stats[0]), rejected=int(stats[1]),
+                    nfev=int(stats[2]), h_min=float(stats[3]), h_max=float(stats[4]),
+                    event_t=ev_t, event_index=ev_k, event_y=ev_y, events=tuple(events))

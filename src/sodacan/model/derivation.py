@@ -1,0 +1,90 @@
+"""Equations of motion of the can from first principles, derived by SymPy.
+
+Independent of the paper's appendix: the equations come from the balance of angular
+momentum of cylinder + point mass about the (spatially fixed point instantaneously
+coinciding with the) contact point P, at which the unknown contact force acts:
+
+.. math::
+
+    \\frac{d}{dt}(I_G \\omega) + r_{PG} \\times m (a_G + g e_z)
+    + r_{PE} \\times m_o (a_E + g e_z) = 0,
+
+with the no-slip constraint ``v_G = omega x r_PG`` giving ``a_G`` and ``a_E = a_G +
+d/dt(omega x r_GE)`` as functions of the angles and their first two derivatives.
+Rotation matrices are composed with ``sympy.Matrix`` (not the tuple geometry of
+:mod:`sodacan.model.geometry`), so the two formulations share no code.
+
+By the rotational symmetry of the table the result does not depend on ``psi``; it is
+evaluated at ``psi = 0`` (components in frame 1).
+
+The derivation takes about a second; :func:`derived_equations` memoises it in-process
+and the engine caches the code generated from it on disk, keyed by this file's contents.
+
+References
+----------
+.. [1] M. Srinivasan and A. Ruina, Phys. Rev. E 78, 066609 (2008), Section II.
+.. [2] T. R. Kane and D. A. Levinson, *Dynamics: Theory and Applications* (1985), Ch. 6.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+__all__ = ["derived_equations"]
+
+
+@functools.lru_cache(maxsize=None)
+def derived_equations(point_masses: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0),)) -> tuple[Any, Any, tuple, tuple, tuple]:
+    """Mass matrix and forcing of the rolling can with point masses, from Newton-Euler.
+
+    Parameters
+    ----------
+    point_masses : body-frame positions of the point masses relative to G, in units of R
+        (the paper's single mass at ``r_GE = R e_x3`` is ``((1, 0, 0),)``).  Every mass
+        has the mass symbol ``m_o``.
+
+    Returns
+    -------
+    M, f : SymPy matrices with ``M @ q_ddot = f``.
+    q, qd : symbols ``(q_psi, q_phi, q_theta)`` and ``(psi_d, phi_d, theta_d)``.
+    params : symbols ``(m, R, H, A, C, g, m_o)``.
+    """
+    import sympy as sp
+
+    t = sp.Symbol("t")
+    m, R, H, A, C, g, m_o = sp.symbols("m R H A C g m_o")
+    psi, phi, theta = (sp.Function(n)(t) for n in ("psi", "phi", "theta"))
+
+    def Rz(a: Any) -> Any:
+        return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0], [0, 0, 1]])
+
+    def Ry(a: Any) -> Any:
+        return sp.Matrix([[sp.cos(a), 0, sp.sin(a)], [0, 1, 0], [-sp.sin(a), 0, sp.cos(a)]])
+
+    R1 = Rz(psi)
+    R2 = R1 * Ry(-phi)  # rotation by phi about -e_y1
+    R3 = R2 * Rz(theta)
+    e_z = sp.Matrix([0, 0, 1])
+    w = psi.diff(t) * e_z - phi.diff(t) * R1[:, 1] + theta.diff(t) * R2[:, 2]
+    r_PG = H * R2[:, 2] + R * R2[:, 0]
+    v_G = w.cross(r_PG)
+    a_G = v_G.diff(t)
+    I_G = R3 * sp.diag(A, A, C) * R3.T
+    g_up = g * e_z
+    eq = (I_G * w).diff(t) + r_PG.cross(m * (a_G + g_up))
+    for b in point_masses:
+        r_GE = R3 * sp.Matrix([R * b[0], R * b[1], R * b[2]])
+        a_E = (v_G + w.cross(r_GE)).diff(t)
+        eq += (r_PG + r_GE).cross(m_o * (a_E + g_up))
+
+    q = sp.symbols("q_psi q_phi q_theta")
+    qd = sp.symbols("psi_d phi_d theta_d")
+    qdd = sp.symbols("psi_dd phi_dd theta_dd")
+    funcs = (psi, phi, theta)
+    eq = eq.subs({fn.diff(t, 2): s for fn, s in zip(funcs, qdd)})
+    eq = eq.subs({fn.diff(t): s for fn, s in zip(funcs, qd)})
+    eq = eq.subs({psi: 0, phi: q[1], theta: q[2]})
+    M = eq.jacobian(qdd)
+    f = -(eq - M * sp.Matrix(qdd)).subs({s: 0 for s in qdd})
+    return M, f, q, qd, (m, R, H, A, C, g, m_o)
