@@ -1,0 +1,233 @@
+"""The ``sodacan`` command line: parse, validate, call the library, print.
+
+Bad input ends with one line ``sodacan: error: ...`` on stderr and exit code 2; no
+traceback and no partial output file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Annotated, Any, Optional
+
+import typer
+
+try:  # typer >= 0.20 vendors click
+    from typer._click import exceptions as click_exc
+except ImportError:  # pragma: no cover
+    from click import exceptions as click_exc
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  pretty_exceptions_enable=False,
+                  help="Dynamics and chaos of a can rolling on its rim ('Chaos in a soda can').")
+
+
+@app.callback()
+def _root() -> None:
+    """Dynamics and chaos of a can rolling on its rim ('Chaos in a soda can')."""
+
+
+class InputError(Exception):
+    """Invalid user input: reported in one line, exit code 2."""
+
+
+# ---- options shared by every command that runs the model ---------------------------------
+CaseOpt = Annotated[Optional[str], typer.Option("--case", help="Preset: fig2, fig3 or fig6 (paper's parameters and initial state); other options override it.")]
+MOpt = Annotated[Optional[str], typer.Option("--m", help="Cylinder mass m.")]
+ROpt = Annotated[Optional[str], typer.Option("--R", help="Bottom radius R.")]
+HOpt = Annotated[Optional[str], typer.Option("--H", help="Height H of G above the bottom (0: thin disk).")]
+AOpt = Annotated[Optional[str], typer.Option("--A", help="Transverse moment of inertia A about G.")]
+COpt = Annotated[Optional[str], typer.Option("--C", help="Axial moment of inertia C.")]
+GOpt = Annotated[Optional[str], typer.Option("--g", help="Gravity g.")]
+MoOpt = Annotated[Optional[str], typer.Option("--m-o", help="Point mass m_o at R e_x3.")]
+StateOpt = Annotated[Optional[str], typer.Option("--state0", help='Initial state "psi,psi_dot,phi,phi_dot,theta,theta_dot"; may use pi, e.g. "0,0.3,pi/8,-0.8,pi,0".')]
+TolOpt = Annotated[Optional[str], typer.Option("--tol", help="Integration tolerance (rtol = atol); default 1e-12.")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object of results on stdout.")]
+
+
+def resolve_model(case: str | None, m: str | None, R: str | None, H: str | None, A: str | None,
+                  C: str | None, g: str | None, m_o: str | None, state0: str | None,
+                  t_end: str | None = None) -> tuple[Any, tuple[float, ...], float]:
+    """The model, initial state and horizon from a case and explicit options."""
+    import warnings
+
+    from ._parse import parse_number, parse_state
+    from .cases import case as get_case
+    from .model import Can
+
+    try:
+        base = get_case(case) if case else get_case("fig3")
+        params = base.can.params()
+        for name, text in (("m", m), ("R", R), ("H", H), ("A", A), ("C", C), ("g", g), ("m_o", m_o)):
+            if text is not None:
+                try:
+                    params[name] = parse_number(text)
+                except ValueError as err:
+                    raise ValueError(f"--{name.replace('_', '-')}: {err}") from None
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            can = Can(**params)
+        for w in caught:
+            print(f"sodacan: warning: {w.message}", file=sys.stderr)
+        y0 = parse_state(state0) if state0 is not None else base.state0
+        horizon = base.t_end
+        if t_end is not None:
+            try:
+                horizon = parse_number(t_end)
+            except ValueError as err:
+                raise ValueError(f"--t-end: {err}") from None
+        if not horizon > 0:
+            raise ValueError(f"--t-end must be positive, got {horizon}")
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    return can, tuple(y0), float(horizon)
+
+
+def positive(name: str, text: str | None, default: float) -> float:
+    """A positive finite option value."""
+    from ._parse import parse_number
+
+    if text is None:
+        return default
+    try:
+        v = parse_number(text)
+    except ValueError as err:
+        raise InputError(f"{name}: {err}") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise InputError(f"{name} must be positive, got {v}")
+    return v
+
+
+def check_output(path: Path | None, suffixes: tuple[str, ...], option: str) -> None:
+    """An output path must have a known suffix and an existing directory."""
+    if path is None:
+        return
+    if path.suffix.lower() not in suffixes:
+        raise InputError(f"{option} {path}: expected a file ending in {' or '.join(suffixes)}")
+    if not path.parent.exists() or not path.parent.is_dir():
+        raise InputError(f"{option} {path}: directory {path.parent} does not exist")
+
+
+def warn_topple(can: Any, y0: tuple[float, ...]) -> None:
+    """Warn on stderr when the initial energy or tilt is beyond the no-toppling conditions."""
+    phi_star, E_star = can.topple_threshold()
+    E0 = float(can.energy(y0))
+    if E0 >= E_star:
+        print(f"sodacan: warning: E0 = {E0:.6g} >= E* = {E_star:.6g}: the can may topple", file=sys.stderr)
+    elif abs(y0[2]) >= phi_star:
+        print(f"sodacan: warning: phi(0) = {y0[2]:.6g} >= phi* = {phi_star:.6g}: the can may topple", file=sys.stderr)
+
+
+def write_netcdf(ds: Any, path: Path) -> None:
+    """Write a Dataset atomically (temporary file, then rename)."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=True)
+        tmp.replace(path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _jsonable(v: Any) -> Any:
+    import numpy as np
+
+    if isinstance(v, (np.floating, float)):
+        return None if not math.isfinite(float(v)) else float(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, np.ndarray):
+        return [_jsonable(x) for x in v.tolist()]
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    return v
+
+
+def emit_json(obj: dict[str, Any]) -> None:
+    """One JSON object on stdout."""
+    print(json.dumps(_jsonable(obj)))
+
+
+@app.command()
+def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
+             C: COpt = None, g: GOpt = None, m_o: MoOpt = None, state0: StateOpt = None,
+             t_end: Annotated[Optional[str], typer.Option("--t-end", help="Final time (default: the case's, 20).")] = None,
+             dt: Annotated[Optional[str], typer.Option("--dt", help="Output spacing (default 0.01).")] = None,
+             tol: TolOpt = None,
+             engine: Annotated[str, typer.Option("--engine", help="dop853 (compiled) or scipy (oracle, slow).")] = "dop853",
+             output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the trajectory to FILE.nc.")] = None,
+             plot: Annotated[Optional[Path], typer.Option("--plot", help="Write a figure FILE.png (or .pdf, .svg).")] = None,
+             as_json: JsonOpt = False) -> None:
+    """Integrate one trajectory; report energy drift, steps and toppling."""
+    from .engine.simulate import DEFAULT_TOL, ENGINES
+
+    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end)
+    step = positive("--dt", dt, 0.01)
+    tolerance = positive("--tol", tol, DEFAULT_TOL)
+    if tolerance < 1e-15:
+        raise InputError(f"--tol must be >= 1e-15, got {tolerance}")
+    if engine not in ENGINES:
+        raise InputError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if step > horizon:
+        raise InputError(f"--dt {step} is larger than --t-end {horizon}")
+    check_output(output, (".nc",), "-o")
+    check_output(plot, (".png", ".pdf", ".svg"), "--plot")
+    warn_topple(can, y0)
+
+    from .engine.simulate import simulate as run
+
+    t0 = time.perf_counter()
+    ds = run(can, y0, horizon, dt=step, tol=tolerance, engine=engine)
+    seconds = time.perf_counter() - t0
+    a = ds.attrs
+    if output is not None:
+        write_netcdf(ds, output)
+    if plot is not None:
+        from .plots import plot_simulation
+
+        plot_simulation(ds, plot)
+    final = [float(ds[n].values[-1]) for n in can.state_names]
+    summary = {"energy_drift": a["energy_drift"], "toppled": bool(a["toppled"]), "t_topple": a["t_topple"],
+               "t_final": a["t_final"], "steps": a["steps"], "rejected": a["rejected"], "nfev": a["nfev"],
+               "h_min": a["h_min"], "final_state": final, "E0": a["E0"], "E_star": a["E_star"],
+               "phi_star": a["phi_star"], "tol": tolerance, "engine": a["engine"], "seconds": seconds,
+               "parameters": can.params(), "state0": list(y0)}
+    if as_json:
+        emit_json(summary)
+    else:
+        top = f"toppled at t = {a['t_topple']:.6g}" if a["toppled"] else "did not topple"
+        print(f"t_final = {a['t_final']:.6g}  energy drift = {a['energy_drift']:.3e}  steps = {a['steps']} "
+              f"(rejected {a['rejected']}, smallest {a['h_min']:.2e})  {top}  [{seconds:.2f} s]")
+        print("final state [psi, psi_dot, phi, phi_dot, theta, theta_dot] = "
+              + ", ".join(f"{v:.10g}" for v in final))
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: run the app, turning every input error into one line and exit code 2."""
+    command = typer.main.get_command(app)
+    try:
+        rv = command.main(args=argv, prog_name="sodacan", standalone_mode=False)
+    except InputError as err:
+        print(f"sodacan: error: {err}", file=sys.stderr)
+        sys.exit(2)
+    except click_exc.NoArgsIsHelpError as err:
+        print(err.ctx.get_help() if err.ctx else "", file=sys.stderr)
+        sys.exit(2)
+    except click_exc.UsageError as err:
+        print(f"sodacan: error: {err.format_message()}", file=sys.stderr)
+        sys.exit(2)
+    except (typer.Abort, KeyboardInterrupt):
+        print("sodacan: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except typer.Exit as err:
+        sys.exit(getattr(err, "exit_code", 0))
+    sys.exit(rv if isinstance(rv, int) else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,237 @@
+"""The compiled engine: generated code, the DOP853 port, accuracy, reversibility, events."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import sodacan
+from sodacan.engine.codegen import load_engine_module
+from sodacan.engine.oracle import numpy_rhs
+from sodacan.engine.solver import Event, solve, time_grid
+
+from helpers import FIG23_STATE, random_can, random_state
+
+
+@pytest.mark.parametrize("form", ["appendix", "derived"])
+def test_generated_right_hand_side_equals_numpy_equations(form):
+    mod = load_engine_module(sodacan.Can, form)
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        can = random_can(rng)
+        y = np.concatenate([random_state(rng), [0.0, 0.0]])
+        dy = np.empty(8)
+        mod.rhs_state(0.0, y, can.param_vector(), dy)
+        ref = numpy_rhs(can)(0.0, y)
+        assert np.allclose(dy, ref, rtol=1e-11, atol=1e-11 * np.abs(ref).max())
+
+
+def test_generated_jacobian_matches_central_differences():
+    """jac6 (SymPy derivatives of M and f) against 4th-order central differences."""
+    mod = load_engine_module(sodacan.Can)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        can = random_can(rng)
+        p = can.param_vector()
+        y = random_state(rng)
+        J = np.empty((6, 6))
+        mod.jac6(y, p, J)
+
+        def F(x):
+            out = np.empty(8)
+            mod.rhs_state(0.0, np.concatenate([x, [0, 0]]), p, out)
+            return out[:6]
+
+        Jfd = np.empty((6, 6))
+        for j in range(6):
+            h = 1e-4 * max(1.0, abs(y[j]))
+            e = np.zeros(6)
+            e[j] = h
+            Jfd[:, j] = (-F(y + 2 * e) + 8 * F(y + e) - 8 * F(y - e) + F(y - 2 * e)) / (12 * h)
+        assert np.allclose(J, Jfd, rtol=1e-6, atol=1e-6 * np.abs(J).max())
+
+
+def test_dop853_port_takes_scipys_steps():
+    """The compiled DOP853 is scipy's DOP853 (same controller, same initial step): on the
+    Fig. 3 case to t = 3 both use the same number of function evaluations and agree to
+    round-off."""
+    can = sodacan.Can(m_o=0.3)
+    y0 = np.concatenate([FIG23_STATE, [0.0, 0.0]])
+    for tol in (1e-8, 1e-10):
+        ref = solve_ivp(numpy_rhs(can), (0, 3.0), y0, method="DOP853", rtol=tol, atol=tol)
+        sol = solve(can, y0, 0.0, 3.0, np.array([0.0, 3.0]), rtol=tol, atol=tol)
+        assert sol.nfev == ref.nfev
+        assert np.allclose(sol.y[-1], ref.y[:, -1], rtol=1e-10, atol=1e-10)  # round-off of two RHS codes
+
+
+def test_default_tolerance_conserves_energy_to_1e_10_on_fig3(fig3_run):
+    # issue #2: relative energy drift <= 1e-10 over t = 100 on the paper's Fig. 3 case
+    assert fig3_run.attrs["energy_drift"] <= 1e-10
+    E = fig3_run.energy.values
+    assert np.max(np.abs(E - E[0])) / E[0] == fig3_run.attrs["energy_drift"]
+
+
+def test_phi_near_zero_passages_are_integrated_with_bounded_work(fig3_run):
+    """The Fig. 3 orbit comes close to the phi = 0 singularity, where psi_dot and theta_dot
+    spike; the adaptive steps shrink there and the run stays cheap and accurate."""
+    ds = fig3_run
+    assert ds.phi.min() < 0.1
+    assert np.abs(ds.psi_dot).max() > 5 * abs(FIG23_STATE[1])
+    assert ds.attrs["h_min"] < 1e-3 * ds.attrs["h_max"]
+    assert ds.attrs["steps"] < 60_000
+
+
+def test_energy_error_shrinks_with_tolerance():
+    can = sodacan.Can(m_o=0.3)
+    drifts = [sodacan.simulate(can, FIG23_STATE, 20.0, tol=tol).attrs["energy_drift"] for tol in (1e-8, 1e-10, 1e-12)]
+    assert drifts[0] > drifts[1] > drifts[2]
+    assert drifts[2] < 1e-11
+
+
+@pytest.mark.parametrize("m_o", [0.0, 0.3])
+def test_time_reversal_returns_to_the_start(m_o):
+    """Integrate 4 s forward, then back: the equations are reversible (t -> -t with the
+    rates reversed), and the integration must come back to the start within 1e-8."""
+    can = sodacan.Can(m_o=m_o)
+    y0 = np.concatenate([FIG23_STATE, [0.0, 0.0]])
+    fwd = solve(can, y0, 0.0, 4.0, np.array([0.0, 4.0]), rtol=1e-13, atol=1e-13)
+    back = solve(can, fwd.y[-1], 4.0, 0.0, np.array([4.0, 0.0]), rtol=1e-13, atol=1e-13)
+    assert np.max(np.abs(back.y[-1] - y0)) < 1e-8
+
+
+def test_engine_agrees_with_scipy_oracle_to_t10(fig3):
+    """Inside the predictability horizon (t ~ 10-15) two correct integrations agree."""
+    ours = sodacan.simulate(fig3.can, fig3.state0, 10.0, dt=0.05)
+    ref = sodacan.simulate(fig3.can, fig3.state0, 10.0, dt=0.05, engine="scipy", tol=1e-12)
+    for name in ("psi", "psi_dot", "phi", "phi_dot", "theta", "theta_dot", "x_G", "y_G"):
+        scale = max(1.0, float(np.abs(ref[name]).max()))
+        assert float(np.abs(ours[name] - ref[name]).max()) < 1e-7 * scale, name
+
+
+def test_runs_are_bit_identical(fig3):
+    a = sodacan.simulate(fig3.can, fig3.state0, 30.0)
+    b = sodacan.simulate(fig3.can, fig3.state0, 30.0)
+    for name in a.data_vars:
+        assert np.array_equal(a[name].values, b[name].values), name
+
+
+def _phi_maxima(can, y0, t_end):
+    ev = Event(3, 0.0, -1, False, "phi_max")
+    y = np.concatenate([y0, [0.0, 0.0]])
+    sol = solve(can, y, 0.0, t_end, np.array([0.0]), rtol=1e-13, atol=1e-13, events=[ev])
+    return sol.event_t, sol.event_y
+
+
+def test_axisymmetric_can_has_periodic_phi_and_rates():
+    """m_o = 0 (paper, Fig. 2; Chaplygin, Appell, Korteweg): phi, phi_dot, psi_dot and
+    theta_dot are periodic.  At successive maxima of phi the state's rates repeat and
+    the times are equally spaced."""
+    t, y = _phi_maxima(sodacan.Can(), np.array(FIG23_STATE), 60.0)
+    assert len(t) > 10
+    periods = np.diff(t)
+    assert np.ptp(periods) < 1e-8 * periods.mean()
+    for k in (1, 2, 5):  # psi_dot, phi (maximum), theta_dot
+        assert np.ptp(y[:, k]) < 1e-8 * max(1.0, np.abs(y[:, k]).max()), k
+
+
+def test_asymmetric_can_is_not_periodic():
+    t, y = _phi_maxima(sodacan.Can(m_o=0.3), np.array(FIG23_STATE), 60.0)
+    assert np.ptp(y[:, 2]) > 1e-2
+
+
+def steady_theta_dot(can, phi0, Omega):
+    """Spin rate of steady precession (phi = phi0, phi_dot = 0, psi_dot = Omega) of the
+    symmetric can: phi_ddot = 0 requires (appendix Eq. (3) with m_o = 0, phi_dot = 0)
+
+        Omega^2 s c (C - A - m H^2 + m R^2) + m R H Omega^2 (2 c^2 - 1) + m g (R c - H s)
+          + Omega theta_dot ((m R^2 + C) s + m H R c) = 0.
+    """
+    m, R, H, A, C, g = can.m, can.R, can.H, can.A, can.C, can.g
+    s, c = math.sin(phi0), math.cos(phi0)
+    num = Omega**2 * s * c * (C - A - m * H**2 + m * R**2) + m * R * H * Omega**2 * (2 * c**2 - 1) + m * g * (R * c - H * s)
+    return -num / (Omega * ((m * R**2 + C) * s + m * H * R * c))
+
+
+def _growth_rate(can, y0):
+    J = np.empty((6, 6))
+    load_engine_module(sodacan.Can).jac6(np.asarray(y0, float), can.param_vector(), J)
+    return float(np.max(np.linalg.eigvals(J).real))
+
+
+@pytest.mark.parametrize("phi0,Omega", [(0.3, 4.0), (0.2, -6.0), (0.5, 8.0), (0.1, 10.0)])
+def test_steady_precession_of_symmetric_can_stays_steady(phi0, Omega):
+    can = sodacan.Can()
+    w = steady_theta_dot(can, phi0, Omega)
+    y0 = [0.0, Omega, phi0, 0.0, 0.0, w]
+    # the closed form is an equilibrium of the derived (first-principles) equations too
+    assert np.max(np.abs(can.accelerations(y0, form="derived"))) < 1e-12
+    assert _growth_rate(can, y0) < 1e-9  # linearly stable (eigenvalues of jac6 on the axis)
+    ds = sodacan.simulate(can, y0, 50.0, dt=0.1)
+    assert float(np.abs(ds.phi - phi0).max()) < 1e-8
+    assert float(np.abs(ds.psi_dot - Omega).max()) < 1e-8
+    assert float(np.abs(ds.theta_dot - w).max()) < 1e-8
+    # G moves at constant speed
+    assert float(np.ptp(np.hypot(np.gradient(ds.x_G, ds.t), np.gradient(ds.y_G, ds.t))[5:-5])) < 1e-5
+
+
+def test_unstable_steady_precession_departs_as_its_linearisation_predicts():
+    """Slow precession near phi*: jac6 has a real eigenvalue lam > 0; a 1e-10 tilt
+    perturbation grows like exp(lam t) in the linear regime."""
+    can = sodacan.Can()
+    phi0, Omega = 0.6, 3.0
+    y0 = [0.0, Omega, phi0 + 1e-10, 0.0, 0.0, steady_theta_dot(can, phi0, Omega)]
+    lam = _growth_rate(can, y0)
+    assert lam > 1.0
+    ds = sodacan.simulate(can, y0, 16.0 / lam, dt=0.001, tol=1e-14)
+    t, d = ds.t.values, np.log(np.abs(ds.phi.values - phi0))
+    window = (t > 6 / lam) & (t < 15 / lam)
+    slope = np.polyfit(t[window], d[window], 1)[0]
+    assert slope == pytest.approx(lam, rel=0.05)
+
+
+def test_toppling_is_detected_at_phi_half_pi():
+    # phi(0) = 1 > phi* and at rest: the can falls over; the run stops with the wall on the table
+    can = sodacan.Can(m_o=0.3)
+    ds = sodacan.simulate(can, [0, 0, 1.0, 0.0, math.pi, 0], 10.0)
+    assert ds.attrs["toppled"] == 1
+    assert ds.attrs["t_topple"] == ds.t.values[-1] == ds.attrs["t_final"]
+    assert 0 < ds.attrs["t_topple"] < 10.0
+    assert ds.phi.values[-1] == pytest.approx(math.pi / 2, abs=1e-15)
+    assert np.all(ds.phi.values[:-1] < math.pi / 2)
+    assert np.all(np.diff(ds.t.values) > 0)
+
+
+def test_fig3_case_does_not_topple(fig3_run):
+    assert fig3_run.attrs["toppled"] == 0
+    assert fig3_run.t.values[-1] == 100.0
+
+
+def test_time_grid_is_exact_multiples_and_ends_at_t_end():
+    t = time_grid(0.0, 1.0, 0.1)
+    assert len(t) == 11 and t[-1] == 1.0 and t[3] == 3 * 0.1
+    t = time_grid(0.0, 1.05, 0.1)
+    assert t[-1] == 1.05 and len(t) == 12
+
+
+def test_dataset_has_the_documented_variables_and_attributes(fig3):
+    ds = sodacan.simulate(fig3.can, fig3.state0, 2.0)
+    for v in ("psi", "psi_dot", "phi", "phi_dot", "theta", "theta_dot", "x_G", "y_G", "energy", "x_P", "y_P",
+              "x_com", "y_com", "z_com"):
+        assert v in ds and ds[v].dims == ("t",)
+    for a in ("m", "R", "H", "A", "C", "g", "m_o", "rtol", "atol", "engine", "sodacan_version", "energy_drift",
+              "toppled", "t_topple", "steps"):
+        assert a in ds.attrs
+    assert ds.attrs["m_o"] == 0.3
+
+
+@pytest.mark.parametrize("bad", [dict(t_end=0.0), dict(t_end=-1.0), dict(dt=0.0), dict(tol=-1e-9),
+                                 dict(tol=float("nan")), dict(state0=[0, 0, 0]), dict(state0=[0, 0, math.nan, 0, 0, 0]),
+                                 dict(engine="rk4")])
+def test_simulate_rejects_bad_arguments(fig3, bad):
+    args = dict(state0=fig3.state0, t_end=1.0)
+    args.update(bad)
+    with pytest.raises(ValueError):
+        sodacan.simulate(fig3.can, args.pop("state0"), args.pop("t_end"), **args)
