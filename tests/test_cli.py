@@ -1,0 +1,100 @@
+"""The command line: happy paths and every kind of bad input (exit 2, one line, no file)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from sodacan.cli import main
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out, err = capsys.readouterr()
+    return exc.value.code, out, err
+
+
+def test_simulate_json_reports_the_documented_fields(capsys):
+    code, out, err = run(["simulate", "--case", "fig3", "--t-end", "10", "--json"], capsys)
+    assert code == 0
+    res = json.loads(out)
+    for key in ("energy_drift", "toppled", "t_final", "steps", "final_state"):
+        assert key in res
+    assert res["t_final"] == 10.0 and res["toppled"] is False and len(res["final_state"]) == 6
+    assert res["energy_drift"] < 1e-10
+
+
+def test_simulate_writes_netcdf_and_plot(tmp_path, capsys):
+    nc, png = tmp_path / "run.nc", tmp_path / "run.png"
+    code, out, err = run(["simulate", "--case", "fig2", "--t-end", "5", "-o", str(nc), "--plot", str(png)], capsys)
+    assert code == 0, err
+    ds = xr.open_dataset(nc)
+    assert ds.attrs["m_o"] == 0.0 and float(ds.t[-1]) == 5.0
+    assert ds.attrs["energy_drift"] < 1e-10
+    assert png.stat().st_size > 20_000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc", "run.png"]  # no temporary leftovers
+
+
+def test_options_override_the_case_and_state_accepts_pi(capsys):
+    code, out, err = run(["simulate", "--case", "fig3", "--m-o", "0.1", "--state0", "0, 0.3, pi/8, -0.8, pi, 0",
+                          "--t-end", "1", "--json"], capsys)
+    res = json.loads(out)
+    assert res["parameters"]["m_o"] == 0.1
+    assert res["state0"][2] == pytest.approx(np.pi / 8, rel=1e-15)
+
+
+def test_energy_above_E_star_warns(capsys):
+    code, out, err = run(["simulate", "--state0", "0,0,1.0,0,pi,0", "--t-end", "5", "--json"], capsys)
+    assert code == 0
+    assert "may topple" in err
+    assert json.loads(out)["toppled"] is True
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--state0", "1,2,3"], "6 comma-separated"),
+    (["--state0", "0,0,x,0,0,0"], "cannot parse"),
+    (["--state0", "0,0,1e999,0,0,0"], "not finite"),
+    (["--state0", "0,0,__import__('os').system('true'),0,0,0"], "cannot parse"),
+    (["--m", "-1"], "m must be positive"),
+    (["--R", "0"], "R must be positive"),
+    (["--H", "-0.1"], "H must be non-negative"),
+    (["--A", "nan"], "cannot parse"),
+    (["--case", "fig9"], "unknown case"),
+    (["--t-end", "0"], "t-end must be positive"),
+    (["--t-end", "-5"], "t-end must be positive"),
+    (["--tol", "0"], "tol must be positive"),
+    (["--tol", "-1e-9"], "tol must be positive"),
+    (["--dt", "0"], "dt must be positive"),
+    (["--engine", "rk4"], "engine"),
+    (["--bogus"], "No such option"),
+])
+def test_bad_input_exits_2_with_one_line_and_no_output_file(args, needle, tmp_path, capsys):
+    out_file = tmp_path / "x.nc"
+    code, out, err = run(["simulate", "--t-end", "1", *args, "-o", str(out_file)], capsys)
+    assert code == 2
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("sodacan: error:") and needle in lines[0], err
+    assert "Traceback" not in err
+    assert not out_file.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_bad_output_paths_are_refused(tmp_path, capsys):
+    code, _, err = run(["simulate", "-o", str(tmp_path / "nodir" / "a.nc")], capsys)
+    assert code == 2 and "does not exist" in err
+    code, _, err = run(["simulate", "--plot", str(tmp_path / "a.txt")], capsys)
+    assert code == 2 and ".png" in err
+
+
+def test_installed_entry_point_runs_and_fails_cleanly():
+    ok = subprocess.run([sys.executable, "-m", "sodacan", "simulate", "--case", "fig2", "--t-end", "1", "--json"],
+                        capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["t_final"] == 1.0
+    bad = subprocess.run([sys.executable, "-m", "sodacan", "simulate", "--t-end", "abc"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
