@@ -11,7 +11,8 @@ from scipy.integrate import solve_ivp
 import sodacan
 from sodacan.engine.codegen import load_engine_module
 from sodacan.engine.oracle import numpy_rhs
-from sodacan.engine.solver import Event, solve, time_grid
+from sodacan.analysis.periodicity import phi_maxima
+from sodacan.engine.solver import solve, time_grid
 
 from helpers import FIG23_STATE, random_can, random_state
 
@@ -118,18 +119,11 @@ def test_runs_are_bit_identical(fig3):
         assert np.array_equal(a[name].values, b[name].values), name
 
 
-def _phi_maxima(can, y0, t_end):
-    ev = Event(3, 0.0, -1, False, "phi_max")
-    y = np.concatenate([y0, [0.0, 0.0]])
-    sol = solve(can, y, 0.0, t_end, np.array([0.0]), rtol=1e-13, atol=1e-13, events=[ev])
-    return sol.event_t, sol.event_y
-
-
 def test_axisymmetric_can_has_periodic_phi_and_rates():
     """m_o = 0 (paper, Fig. 2; Chaplygin, Appell, Korteweg): phi, phi_dot, psi_dot and
     theta_dot are periodic.  At successive maxima of phi the state's rates repeat and
     the times are equally spaced."""
-    t, y = _phi_maxima(sodacan.Can(), np.array(FIG23_STATE), 60.0)
+    t, y = phi_maxima(sodacan.Can(), FIG23_STATE, 60.0, tol=1e-13)
     assert len(t) > 10
     periods = np.diff(t)
     assert np.ptp(periods) < 1e-8 * periods.mean()
@@ -138,7 +132,7 @@ def test_axisymmetric_can_has_periodic_phi_and_rates():
 
 
 def test_asymmetric_can_is_not_periodic():
-    t, y = _phi_maxima(sodacan.Can(m_o=0.3), np.array(FIG23_STATE), 60.0)
+    t, y = phi_maxima(sodacan.Can(m_o=0.3), FIG23_STATE, 60.0)
     assert np.ptp(y[:, 2]) > 1e-2
 
 

@@ -1,15 +1,10 @@
-"""The ``sodacan`` command line: parse, validate, call the library, print.
-
-Bad input ends with one line ``sodacan: error: ...`` on stderr and exit code 2; no
-traceback and no partial output file.
-"""
+"""Shared pieces of the command line: the app, common options, validation, output."""
 
 from __future__ import annotations
 
 import json
 import math
 import sys
-import time
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
@@ -54,9 +49,9 @@ def resolve_model(case: str | None, m: str | None, R: str | None, H: str | None,
     """The model, initial state and horizon from a case and explicit options."""
     import warnings
 
-    from ._parse import parse_number, parse_state
-    from .cases import case as get_case
-    from .model import Can
+    from .._parse import parse_number, parse_state
+    from ..cases import case as get_case
+    from ..model import Can
 
     try:
         base = get_case(case) if case else get_case("fig3")
@@ -88,7 +83,7 @@ def resolve_model(case: str | None, m: str | None, R: str | None, H: str | None,
 
 def positive(name: str, text: str | None, default: float) -> float:
     """A positive finite option value."""
-    from ._parse import parse_number
+    from .._parse import parse_number
 
     if text is None:
         return default
@@ -151,83 +146,3 @@ def _jsonable(v: Any) -> Any:
 def emit_json(obj: dict[str, Any]) -> None:
     """One JSON object on stdout."""
     print(json.dumps(_jsonable(obj)))
-
-
-@app.command()
-def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
-             C: COpt = None, g: GOpt = None, m_o: MoOpt = None, state0: StateOpt = None,
-             t_end: Annotated[Optional[str], typer.Option("--t-end", help="Final time (default: the case's, 20).")] = None,
-             dt: Annotated[Optional[str], typer.Option("--dt", help="Output spacing (default 0.01).")] = None,
-             tol: TolOpt = None,
-             engine: Annotated[str, typer.Option("--engine", help="dop853 (compiled) or scipy (oracle, slow).")] = "dop853",
-             output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the trajectory to FILE.nc.")] = None,
-             plot: Annotated[Optional[Path], typer.Option("--plot", help="Write a figure FILE.png (or .pdf, .svg).")] = None,
-             as_json: JsonOpt = False) -> None:
-    """Integrate one trajectory; report energy drift, steps and toppling."""
-    from .engine.simulate import DEFAULT_TOL, ENGINES
-
-    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end)
-    step = positive("--dt", dt, 0.01)
-    tolerance = positive("--tol", tol, DEFAULT_TOL)
-    if tolerance < 1e-15:
-        raise InputError(f"--tol must be >= 1e-15, got {tolerance}")
-    if engine not in ENGINES:
-        raise InputError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
-    if step > horizon:
-        raise InputError(f"--dt {step} is larger than --t-end {horizon}")
-    check_output(output, (".nc",), "-o")
-    check_output(plot, (".png", ".pdf", ".svg"), "--plot")
-    warn_topple(can, y0)
-
-    from .engine.simulate import simulate as run
-
-    t0 = time.perf_counter()
-    ds = run(can, y0, horizon, dt=step, tol=tolerance, engine=engine)
-    seconds = time.perf_counter() - t0
-    a = ds.attrs
-    if output is not None:
-        write_netcdf(ds, output)
-    if plot is not None:
-        from .plots import plot_simulation
-
-        plot_simulation(ds, plot)
-    final = [float(ds[n].values[-1]) for n in can.state_names]
-    summary = {"energy_drift": a["energy_drift"], "toppled": bool(a["toppled"]), "t_topple": a["t_topple"],
-               "t_final": a["t_final"], "steps": a["steps"], "rejected": a["rejected"], "nfev": a["nfev"],
-               "h_min": a["h_min"], "final_state": final, "E0": a["E0"], "E_star": a["E_star"],
-               "phi_star": a["phi_star"], "tol": tolerance, "engine": a["engine"], "seconds": seconds,
-               "parameters": can.params(), "state0": list(y0)}
-    if as_json:
-        emit_json(summary)
-    else:
-        top = f"toppled at t = {a['t_topple']:.6g}" if a["toppled"] else "did not topple"
-        print(f"t_final = {a['t_final']:.6g}  energy drift = {a['energy_drift']:.3e}  steps = {a['steps']} "
-              f"(rejected {a['rejected']}, smallest {a['h_min']:.2e})  {top}  [{seconds:.2f} s]")
-        print("final state [psi, psi_dot, phi, phi_dot, theta, theta_dot] = "
-              + ", ".join(f"{v:.10g}" for v in final))
-
-
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: run the app, turning every input error into one line and exit code 2."""
-    command = typer.main.get_command(app)
-    try:
-        rv = command.main(args=argv, prog_name="sodacan", standalone_mode=False)
-    except InputError as err:
-        print(f"sodacan: error: {err}", file=sys.stderr)
-        sys.exit(2)
-    except click_exc.NoArgsIsHelpError as err:
-        print(err.ctx.get_help() if err.ctx else "", file=sys.stderr)
-        sys.exit(2)
-    except click_exc.UsageError as err:
-        print(f"sodacan: error: {err.format_message()}", file=sys.stderr)
-        sys.exit(2)
-    except (typer.Abort, KeyboardInterrupt):
-        print("sodacan: interrupted", file=sys.stderr)
-        sys.exit(130)
-    except typer.Exit as err:
-        sys.exit(getattr(err, "exit_code", 0))
-    sys.exit(rv if isinstance(rv, int) else 0)
-
-
-if __name__ == "__main__":
-    main()

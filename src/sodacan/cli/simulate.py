@@ -1,0 +1,66 @@
+"""``sodacan simulate``: one trajectory."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ._common import (AOpt, CaseOpt, COpt, GOpt, HOpt, InputError, JsonOpt, MoOpt, MOpt, ROpt, StateOpt, TolOpt,
+                      app, check_output, emit_json, positive, resolve_model, warn_topple, write_netcdf)
+
+
+@app.command()
+def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
+             C: COpt = None, g: GOpt = None, m_o: MoOpt = None, state0: StateOpt = None,
+             t_end: Annotated[Optional[str], typer.Option("--t-end", help="Final time (default: the case's, 20).")] = None,
+             dt: Annotated[Optional[str], typer.Option("--dt", help="Output spacing (default 0.01).")] = None,
+             tol: TolOpt = None,
+             engine: Annotated[str, typer.Option("--engine", help="dop853 (compiled) or scipy (oracle, slow).")] = "dop853",
+             output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the trajectory to FILE.nc.")] = None,
+             plot: Annotated[Optional[Path], typer.Option("--plot", help="Write a figure FILE.png (or .pdf, .svg).")] = None,
+             as_json: JsonOpt = False) -> None:
+    """Integrate one trajectory; report energy drift, steps and toppling."""
+    from ..engine.simulate import DEFAULT_TOL, ENGINES
+
+    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end)
+    step = positive("--dt", dt, 0.01)
+    tolerance = positive("--tol", tol, DEFAULT_TOL)
+    if tolerance < 1e-15:
+        raise InputError(f"--tol must be >= 1e-15, got {tolerance}")
+    if engine not in ENGINES:
+        raise InputError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if step > horizon:
+        raise InputError(f"--dt {step} is larger than --t-end {horizon}")
+    check_output(output, (".nc",), "-o")
+    check_output(plot, (".png", ".pdf", ".svg"), "--plot")
+    warn_topple(can, y0)
+
+    from ..engine.simulate import simulate as run
+
+    t0 = time.perf_counter()
+    ds = run(can, y0, horizon, dt=step, tol=tolerance, engine=engine)
+    seconds = time.perf_counter() - t0
+    a = ds.attrs
+    if output is not None:
+        write_netcdf(ds, output)
+    if plot is not None:
+        from ..plots import plot_simulation
+
+        plot_simulation(ds, plot)
+    final = [float(ds[n].values[-1]) for n in can.state_names]
+    summary = {"energy_drift": a["energy_drift"], "toppled": bool(a["toppled"]), "t_topple": a["t_topple"],
+               "t_final": a["t_final"], "steps": a["steps"], "rejected": a["rejected"], "nfev": a["nfev"],
+               "h_min": a["h_min"], "final_state": final, "E0": a["E0"], "E_star": a["E_star"],
+               "phi_star": a["phi_star"], "tol": tolerance, "engine": a["engine"], "seconds": seconds,
+               "parameters": can.params(), "state0": list(y0)}
+    if as_json:
+        emit_json(summary)
+    else:
+        top = f"toppled at t = {a['t_topple']:.6g}" if a["toppled"] else "did not topple"
+        print(f"t_final = {a['t_final']:.6g}  energy drift = {a['energy_drift']:.3e}  steps = {a['steps']} "
+              f"(rejected {a['rejected']}, smallest {a['h_min']:.2e})  {top}  [{seconds:.2f} s]")
+        print("final state [psi, psi_dot, phi, phi_dot, theta, theta_dot] = "
+              + ", ".join(f"{v:.10g}" for v in final))
