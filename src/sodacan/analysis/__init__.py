@@ -1,0 +1,16 @@
+"""Analysis of trajectories: sensitivity to initial conditions, Lyapunov exponents, figures.
+
+* :func:`jacobian_flow` - ``J(t) = d w(t)/d w(0)``, ``log mu(t)`` and ``log mu_B(t)``
+  (paper, Section 3, Figs 4-6); :func:`fit_growth` - envelope fits and a verdict.
+* :func:`lyapunov_spectrum` - all six exponents by QR re-orthonormalisation (Benettin
+  et al. 1980), with convergence history and uncertainty; :func:`max_exponent`.
+* :mod:`sodacan.analysis.figures` - plots (matplotlib, imported lazily).
+"""
+
+from .lyapunov import lyapunov_spectrum as lyapunov_spectrum
+from .lyapunov import max_exponent as max_exponent
+from .sensitivity import GrowthFit as GrowthFit
+from .sensitivity import fit_growth as fit_growth
+from .sensitivity import growth_report as growth_report
+from .sensitivity import jacobian_flow as jacobian_flow
+from .sensitivity import lower_envelope as lower_envelope

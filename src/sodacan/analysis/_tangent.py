@@ -1,0 +1,144 @@
+"""Advancing the state and its tangent vectors over an interval, robustly.
+
+Shared by :mod:`.sensitivity` and :mod:`.lyapunov`.  One call of
+:func:`sodacan.engine.solver.solve` (``system="tangent"``) per interval, continuing the
+step size from the previous interval.
+
+Near-singular passages.  When ``phi`` passes very close to 0 (e.g. ``phi ~ 2e-6`` on the
+Fig. 6 orbit near t = 718), ``psi_dot`` and ``theta_dot`` reach ~1e6 with opposite signs
+(the Euler angles are singular at ``phi = 0``; paper, Section 3) and the rate components
+of the tangent vectors spike with them.  Their round-off error then exceeds ``rtol =
+1e-12`` of the *relative* error control, and DOP853 shrinks the step to the resolution of
+``t`` and gives up (status -1), although the state alone integrates fine at the same
+tolerance.  :func:`advance` then integrates a window of ``RELAX_PAD`` either side of the
+failure point with the tolerance loosened tenfold at a time (at most to ``RELAX_MAX``)
+and continues at the requested tolerance after it.  Every such passage is counted and
+the loosest tolerance used is reported, so the accuracy cost is visible (it shows in the
+energy drift).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..engine.solver import Event, solve
+
+#: half-width (time) of the window integrated at a loosened tolerance around a failure
+RELAX_PAD = 0.05
+#: loosest tolerance tried in such a window
+RELAX_MAX = 1e-8
+
+
+@dataclass
+class Advance:
+    """Outcome of :func:`advance` from ``ta`` to ``tb``."""
+
+    t: np.ndarray
+    y: np.ndarray
+    y_final: np.ndarray
+    t_final: float
+    h_last: float
+    status: int
+    event_t: float = float("nan")
+    steps: int = 0
+    rejected: int = 0
+    nfev: int = 0
+    relaxed: int = 0
+    tol_max: float = 0.0
+    relaxed_at: list[float] = field(default_factory=list)
+
+
+def advance(model: Any, Y0: np.ndarray, ta: float, tb: float, t_eval: np.ndarray, *, tol: float,
+            h_init: float, events: Sequence[Event] = (), form: str | None = None) -> Advance:
+    """Integrate the tangent system from ``ta`` to ``tb`` (``t_eval`` inside ``(ta, tb]``).
+
+    Returns rows at ``t_eval`` (plus the event state, if a terminal event stops it) and
+    the final state; ``status`` as :func:`~sodacan.engine.solver.solve` (0, 1 or -1/-2 if
+    even the loosest tolerance failed).
+    """
+    out = Advance(t=np.empty(0), y=np.empty((0, Y0.size)), y_final=Y0, t_final=ta, h_last=h_init,
+                  status=0, tol_max=tol)
+    ts: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    Y, t0, h = Y0, float(ta), float(h_init)
+    while True:
+        sel = t_eval[(t_eval > t0) & (t_eval <= tb)]
+        sol = solve(model, Y, t0, tb, sel, rtol=tol, atol=tol, system="tangent", events=events,
+                    h_init=h, form=form)
+        _add_stats(out, sol)
+        if sol.status != -1:
+            ts.append(sol.t)
+            ys.append(sol.y)
+            _finish(out, sol)
+            break
+        # a near-singular passage at sol.t_final: up to t1 at tol, then a relaxed window
+        t1 = max(t0, sol.t_final - RELAX_PAD)
+        if t1 > t0:
+            sel1 = sel[sel <= t1]
+            sol1 = solve(model, Y, t0, t1, sel1, rtol=tol, atol=tol, system="tangent", events=events,
+                         h_init=h, form=form)
+            _add_stats(out, sol1)
+            ts.append(sol1.t)
+            ys.append(sol1.y)
+            if sol1.status != 0:
+                _finish(out, sol1)
+                break
+            Y, t0, h = sol1.y_final, t1, sol1.h_last
+        t2 = min(float(tb), sol.t_final + RELAX_PAD)
+        sel2 = t_eval[(t_eval > t0) & (t_eval <= t2)]
+        sol2 = sol
+        rt = tol
+        for rt in _relaxed_tols(tol):
+            sol2 = solve(model, Y, t0, t2, sel2, rtol=rt, atol=rt, system="tangent", events=events,
+                         h_init=h, form=form)
+            _add_stats(out, sol2)
+            if sol2.status != -1:
+                break
+        if sol2.status == -1:  # even the loosest tolerance failed
+            _finish(out, sol2)
+            break
+        out.relaxed += 1
+        out.relaxed_at.append(float(sol.t_final))
+        out.tol_max = max(out.tol_max, rt)
+        ts.append(sol2.t)
+        ys.append(sol2.y)
+        if sol2.status != 0 or t2 >= tb:
+            _finish(out, sol2)
+            break
+        Y, t0, h = sol2.y_final, t2, sol2.h_last
+    out.t, out.y = _cat(ts, ys, Y0.size)
+    return out
+
+
+def _relaxed_tols(tol: float) -> list[float]:
+    """``10 tol, 100 tol, ...`` up to :data:`RELAX_MAX`."""
+    out = []
+    rt = tol * 10.0
+    while rt <= RELAX_MAX * (1 + 1e-9):
+        out.append(rt)
+        rt *= 10.0
+    return out
+
+
+def _cat(ts: list[np.ndarray], ys: list[np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+    if not ts:
+        return np.empty(0), np.empty((0, n))
+    return np.concatenate(ts), np.concatenate(ys)
+
+
+def _add_stats(out: Advance, sol: Any) -> None:
+    out.steps += sol.steps
+    out.rejected += sol.rejected
+    out.nfev += sol.nfev
+
+
+def _finish(out: Advance, sol: Any) -> None:
+    out.y_final = sol.y_final
+    out.t_final = sol.t_final
+    out.h_last = sol.h_last
+    out.status = sol.status
+    if sol.status == 1:
+        out.event_t = float(sol.event_t[-1])

@@ -1,0 +1,147 @@
+"""Figures of the sensitivity analysis (paper, Figs 4-6) and of Lyapunov convergence.
+
+matplotlib is imported lazily (Agg backend), figures are saved atomically by
+:func:`sodacan.plots.save_figure`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .sensitivity import GrowthFit, fit_growth
+
+__all__ = ["plot_sensitivity", "plot_lyapunov"]
+
+
+def _plt() -> Any:
+    from ..plots import _plt as plt
+
+    return plt()
+
+
+def _growth_panel(ax: Any, t: np.ndarray, y: np.ndarray, fit: GrowthFit, label: str) -> None:
+    ax.plot(t, y, lw=0.5, color="C0", label=label)
+    ax.plot(fit.t_env, fit.log_env, ".", ms=3, color="k", label=f"lower envelope ({len(fit.t_env)} points)")
+    tt = np.linspace(0.0, float(t[-1]), 600)
+    ax.plot(tt, fit.envelope_curve(tt), "--", color="C3", lw=1.3,
+            label=f"log(1 + a t), a = {fit.envelope_coefficient:.4g} (rms {fit.envelope_rms:.2g})")
+    ax.plot(tt, fit.growth_curve(tt), ":", color="C2", lw=1.5,
+            label=fr"$\lambda t + c$, $\lambda$ = {fit.growth_rate:.4g} (rms {fit.growth_rms:.2g})")
+    lo = min(0.0, float(np.nanmin(y)))
+    hi = float(np.nanpercentile(y, 99.9))
+    ax.set_ylim(lo - 0.5, max(hi, float(np.max(fit.growth_curve(tt)))) * 1.08 + 0.5)
+    ax.set_xlim(0, float(t[-1]))
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(f"{label}: verdict {fit.verdict} ({fit.efolds:.1f} e-folds)", fontsize=10)
+
+
+def plot_sensitivity(ds: Any, path: str | Path | None = None, *, fits: tuple[GrowthFit, GrowthFit] | None = None,
+                     show_phi: bool = False, title: str | None = None, **fit_kwargs: Any) -> Any:
+    """``log mu(t)`` (Fig. 4 style) and ``log mu_B(t)`` (Fig. 5 style) with the fitted envelopes.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`sodacan.analysis.jacobian_flow`.
+    path : str or Path, optional
+        Save the figure there (atomically).
+    fits : (GrowthFit, GrowthFit), optional
+        Fits of ``log_mu`` and ``log_mu_B``; computed with ``fit_kwargs`` if not given.
+    show_phi : bool
+        Add a panel of ``phi(t)`` (as in the paper's Fig. 6).
+    title : str, optional
+        Figure title (default: the parameters and tolerance).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..plots import save_figure
+
+    plt = _plt()
+    t = ds.t.values
+    if fits is None:
+        fits = (fit_growth(t, ds.log_mu.values, **fit_kwargs), fit_growth(t, ds.log_mu_B.values, **fit_kwargs))
+    n = 3 if show_phi else 2
+    fig, axes = plt.subplots(n, 1, figsize=(10, 3.3 * n), sharex=True)
+    _growth_panel(axes[0], t, ds.log_mu.values, fits[0], r"$\log\mu(t)$, full $J$")
+    _growth_panel(axes[1], t, ds.log_mu_B.values, fits[1], r"$\log\mu_B(t)$, rows $\phi, \dot\phi$")
+    if show_phi:
+        axes[2].plot(t, ds.phi.values, lw=0.5)
+        axes[2].set_ylabel(r"$\phi$ (rad)")
+    axes[-1].set_xlabel("t (s)")
+    a = ds.attrs
+    head = title or (f"m_o={a.get('m_o')}, state0={np.round(np.asarray(a.get('state0')), 4).tolist()}; "
+                     f"tol={a.get('rtol')}, energy drift {a.get('energy_drift', np.nan):.1e}")
+    fig.suptitle(head, fontsize=9)
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_lyapunov(ds: Any, path: str | Path | None = None, *, title: str | None = None,
+                  smooth: float | None = None) -> Any:
+    """Convergence history of the Lyapunov exponents.
+
+    Top: the running estimates ``lambda_i(t)`` with the final values and batch-means
+    uncertainties in the legend.  Bottom: the local stretching rate of the first
+    exponent, averaged over a moving window of length ``smooth`` (default 5 % of the
+    run): plateaus near zero are sticky, nearly regular epochs of an orbit.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`sodacan.analysis.lyapunov_spectrum` or :func:`max_exponent`.
+    path : str or Path, optional
+        Save the figure there (atomically).
+    title : str, optional
+        Figure title.
+    smooth : float, optional
+        Window (time) of the moving average in the bottom panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..plots import save_figure
+
+    plt = _plt()
+    t = ds.t.values
+    hist = ds.history.values
+    k = hist.shape[1]
+    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for i in range(k):
+        lam = float(ds.exponents[i])
+        u = float(ds.uncertainty[i])
+        ax[0].plot(t, hist[:, i], lw=0.9, label=fr"$\lambda_{i + 1}$ = {lam:+.4f} $\pm$ {u:.4f}")
+    ax[0].axhline(0.0, color="k", lw=0.5)
+    ax[0].set_ylabel(r"running estimate $\lambda_i(t)$")
+    span = float(np.nanmax(np.abs(hist[len(t) // 10:]))) if len(t) > 10 else float(np.nanmax(np.abs(hist)))
+    ax[0].set_ylim(-1.3 * span - 1e-3, 1.3 * span + 1e-3)
+    ax[0].legend(fontsize=8, loc="upper right", ncol=2)
+    a = ds.attrs
+    extra = f", sum {a['sum']:+.2e}" if k == 6 else ""
+    ax[0].set_title(f"Benettin QR every {a.get('interval')} (tol {a.get('rtol')}, energy drift "
+                    f"{a.get('energy_drift', np.nan):.1e}{extra})", fontsize=10)
+    dts = np.diff(np.r_[a.get("transient", 0.0), t])
+    width = smooth or 0.05 * (t[-1] - a.get("transient", 0.0))
+    w = max(1, int(round(width / float(np.median(dts)))))
+    loc = ds.local.values[:, 0]
+    if w < loc.size:
+        ma = np.convolve(loc, np.ones(w) / w, mode="valid")
+        ax[1].plot(t[w - 1:], ma, lw=0.8, color="C0")
+    else:
+        ax[1].plot(t, loc, lw=0.5, color="C0")
+    ax[1].axhline(0.0, color="k", lw=0.5)
+    ax[1].set_ylabel(r"local rate of $\lambda_1$" + f"\n(moving mean over {w * float(np.median(dts)):.3g})")
+    ax[1].set_xlabel("t (s)")
+    head = title or f"m_o={a.get('m_o')}, state0={np.round(np.asarray(a.get('state0')), 4).tolist()}"
+    fig.suptitle(head, fontsize=9)
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig

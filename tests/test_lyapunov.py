@@ -1,0 +1,156 @@
+"""Lyapunov exponents by QR re-orthonormalisation (Benettin et al. 1980).
+
+Sources: G. Benettin, L. Galgani, A. Giorgilli, J.-M. Strelcyn, Meccanica 15, 9-30 (1980);
+"Chaos in a soda can", Section 3 (lambda = lim log mu(t) / t); Liouville's formula
+d log det J / dt = tr Df; batch means (Flyvbjerg & Petersen, J. Chem. Phys. 91, 461, 1989).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sodacan
+from sodacan.analysis import jacobian_flow, lyapunov_spectrum, max_exponent
+from sodacan.analysis.lyapunov import _initial_frame, batch_uncertainty, renormalisation_times
+
+
+@pytest.fixture(scope="module")
+def fig3_300():
+    c = sodacan.case("fig3")
+    return lyapunov_spectrum(c.can, c.state0, 300.0)
+
+
+# ---- the conservative, reversible system's spectrum ----------------------------------------
+def test_spectrum_comes_in_plus_minus_pairs_with_zeros_and_sums_to_zero(fig3_300):
+    """Fig. 3 case to T = 300.  Reversibility (t -> -t, rates reversed) makes the spectrum
+    symmetric; psi-invariance, energy and time translation give zeros; the sum is the mean
+    divergence log det J(T) / T.  Measured: lambda = (0.596, 0.022, 0.011, -0.022, -0.031,
+    -0.574); the zeros and pair sums are O(1/T) finite-time effects (they shrink to < 0.01
+    by T = 2000), hence the tolerances."""
+    lam = fig3_300.exponents.values
+    assert np.all(np.diff(lam) <= 0)
+    assert lam[0] > 0.3
+    assert abs(lam[0] + lam[5]) < 0.05 * lam[0] + 0.02
+    assert np.all(np.abs(lam[1:5]) < 0.06)
+    assert abs(lam.sum()) < 0.01
+    assert np.allclose(fig3_300.attrs["pair_sums"], lam + lam[::-1])
+    assert fig3_300.attrs["energy_drift"] < 1e-10
+
+
+def test_sum_of_exponents_is_log_det_J_over_T():
+    """Liouville: sum_i lambda_i T = log |det J(T)|; the QR product of diag(R) against the
+    determinant of J from the variational equations at T = 10 (det of J from the direct
+    integration is accurate to ~1e-12 cond(J), hence the 1e-4)."""
+    c = sodacan.case("fig3")
+    L = lyapunov_spectrum(c.can, c.state0, 10.0)
+    J = jacobian_flow(c.can, c.state0, 10.0, keep_J=True).J.values[-1]
+    sign, logdet = np.linalg.slogdet(J)
+    assert sign > 0
+    assert L.attrs["sum"] * 10.0 == pytest.approx(logdet, abs=1e-4)
+
+
+def test_symmetric_can_exponents_vanish_like_log_mu_over_T():
+    """m_o = 0 (integrable; paper, Fig. 4a: mu ~ 46 t): lambda_1(T) ~ log(1 + 46 T) / T -> 0."""
+    c = sodacan.case("fig2")
+    L = lyapunov_spectrum(c.can, c.state0, 300.0)
+    lam = L.exponents.values
+    assert 0.5 < lam[0] * 300.0 / math.log1p(46 * 300.0) < 2.0
+    assert np.all(np.abs(lam) < 0.05)
+
+
+# ---- the algorithm ----------------------------------------------------------------------------
+def test_qr_renormalisation_is_exact_so_the_interval_does_not_matter():
+    """Gram-Schmidt commutes with the linear flow: the k-volumes of J(T) Q0, hence the
+    exponents, do not depend on when one re-orthonormalises (Benettin et al. 1980, part 1)."""
+    c = sodacan.case("fig3")
+    a = lyapunov_spectrum(c.can, c.state0, 20.0, interval=0.5)
+    b = lyapunov_spectrum(c.can, c.state0, 20.0, interval=2.0)
+    assert np.abs(a.exponents.values - b.exponents.values).max() < 1e-6
+    assert a.history.sizes["t"] == 40 and b.history.sizes["t"] == 10
+
+
+def test_max_exponent_is_log_of_J_times_v0_over_T():
+    """One tangent vector: lambda_1(T) T = log |J(T) v0| with J from jacobian_flow."""
+    c = sodacan.case("fig3")
+    J = jacobian_flow(c.can, c.state0, 20.0, keep_J=True).J.values[-1]
+    v0 = _initial_frame(1, 0, None)[:, 0]
+    m = max_exponent(c.can, c.state0, 20.0, interval=0.5)
+    assert float(m.exponents[0]) * 20.0 == pytest.approx(math.log(np.linalg.norm(J @ v0)), abs=1e-6)
+    assert m.attrs["max_exponent"] == float(m.exponents[0])
+
+
+def test_max_exponent_agrees_with_the_spectrums_first_exponent(fig3_300):
+    """Different runs (k = 1 and k = 6 integrate different systems, so their trajectories
+    part after t ~ 50) estimate the same lambda_1 within their batch-means uncertainties
+    (measured at T = 300: 0.483 +- 0.055 and 0.596 +- 0.029)."""
+    c = sodacan.case("fig3")
+    m = max_exponent(c.can, c.state0, 300.0)
+    l1, u1 = float(m.exponents[0]), float(m.uncertainty[0])
+    l6, u6 = float(fig3_300.exponents[0]), float(fig3_300.uncertainty[0])
+    assert l1 > 0.3
+    assert abs(l1 - l6) < 3 * math.hypot(u1, u6)
+
+
+def test_max_exponent_agrees_between_two_tolerances():
+    """tol 1e-10 vs 1e-12 to T = 300: within 3 combined standard errors (measured 0.394 +-
+    0.068 and 0.483 +- 0.055): the difference is the finite-time statistics of two
+    trajectories, not integration error."""
+    c = sodacan.case("fig3")
+    a = max_exponent(c.can, c.state0, 300.0, tol=1e-12)
+    b = max_exponent(c.can, c.state0, 300.0, tol=1e-10)
+    assert abs(float(a.exponents[0]) - float(b.exponents[0])) < 3 * math.hypot(float(a.uncertainty[0]),
+                                                                                 float(b.uncertainty[0]))
+
+
+def test_lyapunov_runs_are_bit_identical():
+    c = sodacan.case("fig3")
+    a = lyapunov_spectrum(c.can, c.state0, 30.0)
+    b = lyapunov_spectrum(c.can, c.state0, 30.0)
+    for name in a.data_vars:
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+
+
+def test_history_ends_at_the_exponents_and_transient_shifts_the_start():
+    c = sodacan.case("fig3")
+    L = lyapunov_spectrum(c.can, c.state0, 12.0, transient=5.0, interval=0.5)
+    assert L.t.values[0] == 5.5 and L.t.values[-1] == 12.0
+    assert np.array_equal(L.history.values[-1], L.exponents.values)
+    dt = np.diff(np.r_[5.0, L.t.values])
+    assert np.allclose((L.local.values * dt[:, None]).sum(axis=0) / 7.0, L.exponents.values)
+
+
+def test_batch_uncertainty_is_the_standard_error_on_iid_rates():
+    """For independent local rates with standard deviation s over n unit intervals, the
+    batch-means error is s / sqrt(n) (to the statistical accuracy of 8 batches)."""
+    rng = np.random.default_rng(3)
+    n, s = 8000, 0.7
+    u = batch_uncertainty(rng.normal(0.4, s, (n, 2)), np.ones(n))
+    assert np.all((u > 0.5 * s / math.sqrt(n)) & (u < 1.6 * s / math.sqrt(n)))
+    assert np.all(np.isnan(batch_uncertainty(np.zeros((10, 3)), np.ones(10))))
+
+
+def test_renormalisation_times_are_exact_multiples_ending_at_t_end():
+    t = renormalisation_times(0.0, 10.0, 1.0)
+    assert t[0] == 1.0 and t[-1] == 10.0 and t.size == 10 and t[6] == 7.0
+    t = renormalisation_times(2.0, 5.5, 1.0)
+    assert list(t) == [3.0, 4.0, 5.0, 5.5]
+
+
+@pytest.mark.parametrize("kwargs", [{"k": 0}, {"k": 7}, {"interval": 0.0}, {"transient": 10.0},
+                                    {"transient": -1.0}, {"tol": 0.0}])
+def test_lyapunov_spectrum_rejects_bad_arguments(kwargs):
+    c = sodacan.case("fig3")
+    with pytest.raises(ValueError):
+        lyapunov_spectrum(c.can, c.state0, 10.0, **kwargs)
+
+
+def test_plot_lyapunov_writes_a_png(tmp_path, fig3_300):
+    from sodacan.analysis.figures import plot_lyapunov
+
+    out = tmp_path / "lyap.png"
+    plot_lyapunov(fig3_300, out)
+    assert out.stat().st_size > 10_000
+    assert list(tmp_path.iterdir()) == [out]
