@@ -11,7 +11,8 @@ import sys
 
 import typer
 
-from . import simulate as _simulate  # noqa: F401  (registers the command)
+from . import reproduce as _reproduce  # noqa: F401  (registers the command)
+from . import simulate as _simulate  # noqa: F401
 from ._common import InputError, app, click_exc
 
 __all__ = ["app", "main"]
