@@ -11,8 +11,10 @@ import sys
 
 import typer
 
-from . import reproduce as _reproduce  # noqa: F401  (registers the command)
+from . import analysis as _analysis  # noqa: F401  (registers the commands)
+from . import reproduce as _reproduce  # noqa: F401
 from . import simulate as _simulate  # noqa: F401
+from . import animate as _animate  # noqa: F401
 from ._common import InputError, app, click_exc
 
 __all__ = ["app", "main"]

@@ -55,11 +55,22 @@ def _key(model_cls: type, form: str) -> str:
     return h.hexdigest()[:16]
 
 
+_BY_CLASS: dict[tuple[type, str], ModuleType] = {}
+
+
 def load_engine_module(model_cls: type, form: str | None = None) -> ModuleType:
     """The compiled engine module of a model class in a form (generated if not cached)."""
     form = form or model_cls.forms[0]
+    if (model_cls, form) in _BY_CLASS:  # hot path: no hashing of source files
+        return _BY_CLASS[(model_cls, form)]
     if form not in model_cls.forms:
         raise ValueError(f"unknown form {form!r}; choose one of {model_cls.forms}")
+    module = _load(model_cls, form)
+    _BY_CLASS[(model_cls, form)] = module
+    return module
+
+
+def _load(model_cls: type, form: str) -> ModuleType:
     key = _key(model_cls, form)
     modname = f"sodacan_gen_{model_cls.name}_{form}_{key}"
     if modname in _LOADED:
@@ -161,6 +172,7 @@ def generate_source(system: Any, n_aux: int) -> str:
         out += _emit(sp, aux, [f"dy[{6 + i}]" for i in range(n_aux)])
     out += ["", "@njit(cache=True, error_model='numpy')",
             "def jac6(y, p, J):",
+            "    \"\"\"Fill J with the 6 x 6 Jacobian of the vector field; return the accelerations.\"\"\"",
             *header, *_emit(sp, Mf, Mf_names), *solve,
             "    (i00, i01, i02, i10, i11, i12, i20, i21, i22) = inv",
             *_emit(sp, r_exprs, r_names),
@@ -171,17 +183,19 @@ def generate_source(system: Any, n_aux: int) -> str:
     for j in range(6):
         for row, irow in ((1, 0), (3, 1), (5, 2)):
             out.append(f"    J[{row}, {j}] = i{irow}0 * r{j}_0 + i{irow}1 * r{j}_1 + i{irow}2 * r{j}_2")
-    out += ["", "@njit(cache=True, error_model='numpy')",
+    out += ["    return a0, a1, a2", "",
+            "@njit(cache=True, error_model='numpy')",
             "def rhs_tangent(t, Y, p, dY):",
             "    J = np.empty((6, 6))",
-            "    jac6(Y, p, J)",
+            "    a = jac6(Y, p, J)",
             "    dY[0] = Y[1]", "    dY[2] = Y[3]", "    dY[4] = Y[5]",
-            "    a = accel(Y, p)",
             "    dY[1] = a[0]", "    dY[3] = a[1]", "    dY[5] = a[2]",
             "    k = (Y.size - 6) // 6",
             "    for v in range(k):",
             "        o = 6 + 6 * v",
-            "        for i in range(6):",
+            "        # rows 0, 2, 4 of J select the rates: d(dq)/dt = d(qdot)",
+            "        dY[o] = Y[o + 1]", "        dY[o + 2] = Y[o + 3]", "        dY[o + 4] = Y[o + 5]",
+            "        for i in (1, 3, 5):",
             "            acc = 0.0",
             "            for j in range(6):",
             "                acc += J[i, j] * Y[o + j]",

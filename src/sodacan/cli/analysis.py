@@ -1,0 +1,132 @@
+"""``sodacan sensitivity`` and ``sodacan lyapunov``: Section 3 of the paper."""
+
+from __future__ import annotations
+
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any, Callable, Iterator, Optional
+
+import typer
+
+from ._common import (AOpt, CaseOpt, COpt, GOpt, HOpt, InputError, JsonOpt, MoOpt, MOpt, ROpt, StateOpt, TolOpt,
+                      app, check_output, emit_json, positive, resolve_model, warn_topple)
+
+PlotOpt = Annotated[Optional[Path], typer.Option("--plot", help="Write a figure FILE.png (or .pdf, .svg).")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bar.")]
+TEndOpt = Annotated[Optional[str], typer.Option("--t-end", help="Final time (default: the case's, 20).")]
+
+
+@contextmanager
+def progress_bar(quiet: bool, desc: str) -> Iterator[Callable[[float], None]]:
+    """A tqdm bar on stderr fed with fractions done; silent with --quiet or without a terminal."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=1000, desc=desc, file=sys.stderr, disable=quiet or not sys.stderr.isatty(),
+               bar_format="{l_bar}{bar}| {elapsed}<{remaining}")
+
+    def update(fraction: float) -> None:
+        bar.update(max(0, int(1000 * fraction) - bar.n))
+
+    try:
+        yield update
+    finally:
+        bar.close()
+
+
+def _tolerance(tol: str | None) -> float:
+    from ..engine.simulate import DEFAULT_TOL
+
+    value = positive("--tol", tol, DEFAULT_TOL)
+    if value < 1e-15:
+        raise InputError(f"--tol must be >= 1e-15, got {value}")
+    return value
+
+
+@app.command()
+def sensitivity(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
+                C: COpt = None, g: GOpt = None, m_o: MoOpt = None, state0: StateOpt = None, t_end: TEndOpt = None,
+                dt: Annotated[Optional[str], typer.Option("--dt", help="Output spacing (default 0.01).")] = None,
+                tol: TolOpt = None, plot: PlotOpt = None, as_json: JsonOpt = False, quiet: QuietOpt = False) -> None:
+    """J(t) = dw(t)/dw(0), log mu(t) and log mu_B(t); envelope fits and a verdict (paper, Figs 4-6)."""
+    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end)
+    step = positive("--dt", dt, 0.01)
+    tolerance = _tolerance(tol)
+    if step > horizon:
+        raise InputError(f"--dt {step} is larger than --t-end {horizon}")
+    check_output(plot, (".png", ".pdf", ".svg"), "--plot")
+    warn_topple(can, y0)
+    from ..analysis import growth_report, jacobian_flow
+
+    t0 = time.perf_counter()
+    with progress_bar(quiet, "sensitivity") as update:
+        ds = jacobian_flow(can, y0, horizon, dt=step, tol=tolerance, progress=update)
+    if ds.t.size < 8:
+        raise InputError(f"the run ended at t = {float(ds.t[-1]):.3g} ({ds.attrs['message']}): too short to fit")
+    report = growth_report(ds)
+    report["seconds"] = time.perf_counter() - t0
+    if plot is not None:
+        from ..analysis.figures import plot_sensitivity
+
+        plot_sensitivity(ds, plot, show_phi=True)
+    if as_json:
+        emit_json(report)
+    else:
+        b = report["J_B"]
+        print(f"t_end = {report['t_end']:.6g}  verdict {report['verdict']}: envelope log(1 + a t) with "
+              f"a = {report['envelope_coefficient']:.4g}, line slope lambda = {report['growth_rate']:.4g} "
+              f"({report['efolds']:.1f} e-folds); J_B: {b['verdict']}, a = {b['envelope_coefficient']:.4g}, "
+              f"lambda = {b['growth_rate']:.4g}; log mu(t_end) = {report['log_mu_final']:.4g}; "
+              f"energy drift {report['energy_drift']:.2e}  [{report['seconds']:.2f} s]")
+
+
+@app.command()
+def lyapunov(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
+             C: COpt = None, g: GOpt = None, m_o: MoOpt = None, state0: StateOpt = None, t_end: TEndOpt = None,
+             interval: Annotated[Optional[str], typer.Option("--interval", help="Time between QR re-orthonormalisations (default 1).")] = None,
+             transient: Annotated[Optional[str], typer.Option("--transient", help="Time integrated before averaging starts (default 0).")] = None,
+             k: Annotated[int, typer.Option("--k", help="Number of exponents, 1-6 (default 6).")] = 6,
+             tol: TolOpt = None, plot: PlotOpt = None, as_json: JsonOpt = False, quiet: QuietOpt = False) -> None:
+    """Lyapunov spectrum by QR re-orthonormalisation (Benettin et al. 1980) with its convergence history."""
+    from .._parse import parse_number
+
+    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end)
+    dt = positive("--interval", interval, 1.0)
+    try:
+        skip = parse_number(transient) if transient is not None else 0.0
+    except ValueError as err:
+        raise InputError(f"--transient: {err}") from None
+    if not 0 <= skip < horizon:
+        raise InputError(f"--transient must be in [0, t_end), got {skip}")
+    if dt > horizon - skip:
+        raise InputError(f"--interval {dt} is longer than the averaging span {horizon - skip}")
+    if not 1 <= k <= 6:
+        raise InputError(f"--k must be between 1 and 6, got {k}")
+    tolerance = _tolerance(tol)
+    check_output(plot, (".png", ".pdf", ".svg"), "--plot")
+    warn_topple(can, y0)
+    from ..analysis import lyapunov_spectrum
+
+    t0 = time.perf_counter()
+    with progress_bar(quiet, "lyapunov") as update:
+        ds = lyapunov_spectrum(can, y0, horizon, interval=dt, transient=skip, k=k, tol=tolerance, progress=update)
+    seconds = time.perf_counter() - t0
+    a = ds.attrs
+    summary: dict[str, Any] = {
+        "exponents": ds.exponents.values.tolist(), "max_exponent": float(ds.exponents[0]),
+        "uncertainty": ds.uncertainty.values.tolist(), "late_spread": ds.late_spread.values.tolist(),
+        "sum": a["sum"], "pair_sums": a["pair_sums"], "t_end": float(ds.t.values[-1]), "interval": dt,
+        "transient": skip, "tol": tolerance, "energy_drift": a["energy_drift"], "toppled": bool(a["toppled"]),
+        "relaxed_passages": a.get("relaxed_passages", 0), "steps": a["steps"], "seconds": seconds}
+    if plot is not None:
+        from ..analysis.figures import plot_lyapunov
+
+        plot_lyapunov(ds, plot)
+    if as_json:
+        emit_json(summary)
+    else:
+        print("exponents: " + ", ".join(f"{x:+.5f} +/- {u:.5f}" for x, u in
+                                         zip(summary["exponents"], summary["uncertainty"])))
+        print(f"t_end = {summary['t_end']:.6g}  sum = {a['sum']:+.2e}  energy drift {a['energy_drift']:.2e}  "
+              f"[{seconds:.2f} s]")
