@@ -259,3 +259,20 @@ def test_plot_sensitivity_writes_a_png(tmp_path, fig2_100):
     plot_sensitivity(fig2_100, out, show_phi=True)
     assert out.stat().st_size > 10_000
     assert list(tmp_path.iterdir()) == [out]
+
+
+def test_quantile_envelope_ignores_rare_deep_dips_that_the_strict_envelope_follows():
+    """A regular log(1 + a t) trough pattern with every 10th trough 2 units deeper: the
+    strict lower envelope follows the deep dips, the median-trough envelope the dense edge."""
+    from sodacan.analysis import fit_growth
+
+    a = 46.0
+    t = np.linspace(0, 100, 100_001)
+    phase = (t % 1.0)
+    y = np.log1p(a * t) + 3 * np.sin(np.pi * phase) ** 2
+    deep = (np.floor(t) % 10 == 5)
+    y = y - 2.0 * deep * np.exp(-((phase - 0.0) ** 2) / 0.001) * (t > 1)
+    strict = fit_growth(t, y, window=10.0)
+    dense = fit_growth(t, y, window=10.0, quantile=0.5)  # ten troughs per window, one deep
+    assert dense.envelope_coefficient == pytest.approx(a, rel=0.05)
+    assert strict.envelope_coefficient < 0.5 * a

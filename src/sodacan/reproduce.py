@@ -35,6 +35,8 @@ __all__ = ["Horizons", "DEFAULT", "QUICK", "reproduce", "figure2", "figure3", "f
 PAPER_ENVELOPE = 46.0  # paper, Figs 4a, 5a and 6: lower envelope ~ log(1 + 46 t)
 PAPER_LAMBDA = 0.3  # paper, Section 3: "about 0.3 (extrapolating the fits)"
 PAPER_ENERGY_ERROR = 1e-8  # paper, Section 2: energy constant "up to an error of only about 1e-8"
+#: the "dense lower edge" of log mu_B (fit_growth quantile envelope): window (s) and trough quantile
+DENSE_WINDOW, DENSE_QUANTILE = 5.0, 0.25
 
 
 @dataclass(frozen=True)
@@ -196,9 +198,17 @@ def figure4(sens2: Any, fit2: Any, sens3: Any, fit3: Any, key: str = "log_mu") -
     return fig
 
 
-def figure5(sens2: Any, fit2: Any, sens3: Any, fit3: Any) -> Any:
-    """Fig. 5: as Fig. 4 for the bounded outputs [phi, phi_dot] (block J_B)."""
-    return figure4(sens2, fit2, sens3, fit3, key="log_mu_B")
+def figure5(sens2: Any, fit2: Any, sens3: Any, fit3: Any, dense: Any = None) -> Any:
+    """Fig. 5: as Fig. 4 for the bounded outputs [phi, phi_dot] (block J_B); ``dense`` adds
+    the fit to the dense lower edge of the troughs in panel (a)."""
+    fig = figure4(sens2, fit2, sens3, fit3, key="log_mu_B")
+    if dense is not None:
+        ax = fig.axes[0]
+        t = sens2.t.values
+        ax.plot(t, dense.envelope_curve(t), color="tab:purple", lw=1.2,
+                label=f"dense lower edge: log(1 + {dense.envelope_coefficient:.1f} t)")
+        ax.legend(fontsize=8, loc="upper left")
+    return fig
 
 
 def figure6(traj: Any, sens: Any, fit: Any, long: Any, long_fit: Any) -> Any:
@@ -350,6 +360,8 @@ def reproduce(out: str | Path = "paper", *, quick: bool = False, progress: bool 
 
     fits = {n: fit_growth(ds.t.values, ds.log_mu.values) for n, ds in sens.items()}
     fits_B = {n: fit_growth(ds.t.values, ds.log_mu_B.values) for n, ds in sens.items()}
+    dense_B = fit_growth(sens["fig2"].t.values, sens["fig2"].log_mu_B.values, window=DENSE_WINDOW,
+                         quantile=DENSE_QUANTILE)
     t_long = long6.t.values
     long_fit = fit_growth(t_long, long6.history.values[:, 0] * (t_long - long6.attrs["transient"]))
 
@@ -357,12 +369,12 @@ def reproduce(out: str | Path = "paper", *, quick: bool = False, progress: bool 
     files += _save(figure2(traj["fig2"]), out, "fig2")
     files += _save(figure3(traj["fig3"]), out, "fig3")
     files += _save(figure4(sens["fig2"], fits["fig2"], sens["fig3"], fits["fig3"]), out, "fig4")
-    files += _save(figure5(sens["fig2"], fits_B["fig2"], sens["fig3"], fits_B["fig3"]), out, "fig5")
+    files += _save(figure5(sens["fig2"], fits_B["fig2"], sens["fig3"], fits_B["fig3"], dense=dense_B), out, "fig5")
     files += _save(figure6(traj["fig6"], sens["fig6"], fits["fig6"], long6, long_fit), out, "fig6")
     files += _save(figure_lyapunov(lyap), out, "lyapunov")
     files += _save(figure_toppling(census), out, "toppling")
 
-    summary = _summary(hz, formulations, traj, per, sens, fits, fits_B, lyap, lam_runs, long6, long_fit, census)
+    summary = _summary(hz, formulations, traj, per, sens, fits, fits_B, dense_B, lyap, lam_runs, long6, long_fit, census)
     summary["run"] = {"seconds_total": time.perf_counter() - t_start, "seconds_per_task": timings,
                       "reused_from_cache": reused, "quick": quick, "horizons": asdict(hz),
                       "files": sorted(files + ["summary.json", "REPORT.md"]),
@@ -393,7 +405,7 @@ def _spectrum(ds: Any) -> dict[str, Any]:
                 ds.history.values[max(0, ds.sizes["t"] // 4 - 1), 0])}
 
 
-def _summary(hz, formulations, traj, per, sens, fits, fits_B, lyap, lam_runs, long6, long_fit, census) -> dict:
+def _summary(hz, formulations, traj, per, sens, fits, fits_B, dense_B, lyap, lam_runs, long6, long_fit, census) -> dict:
     s: dict[str, Any] = {"paper": {"envelope_coefficient": PAPER_ENVELOPE, "lambda_asymmetric": PAPER_LAMBDA,
                                    "energy_error": PAPER_ENERGY_ERROR}}
     s["parameters"] = {n: {**case(n).can.params(), "state0": list(case(n).state0)} for n in ("fig2", "fig3", "fig6")}
@@ -403,6 +415,7 @@ def _summary(hz, formulations, traj, per, sens, fits, fits_B, lyap, lam_runs, lo
                        "phi_min": float(ds.phi.min()), "psi_dot_max_abs": float(np.abs(ds.psi_dot).max()),
                        "toppled": bool(ds.attrs["toppled"])} for n, ds in traj.items()}
     s["periodicity"] = per
+    s["sensitivity_J_B_dense_edge_fig2"] = {**dense_B.to_dict(), "window": DENSE_WINDOW, "quantile": DENSE_QUANTILE}
     s["sensitivity"] = {n: {"J": fits[n].to_dict(), "J_B": fits_B[n].to_dict(),
                             "log_mu_final": float(ds.log_mu.values[-1]), "t_end": float(ds.t.values[-1]),
                             "energy_drift": float(ds.attrs["energy_drift"]),
@@ -475,7 +488,15 @@ def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
             f"a = {a['envelope_coefficient']:.1f} ({100 * rel:+.0f}%), verdict {a['verdict']} "
             f"(line fit: {a['efolds']:.1f} e-folds), t <= {s['sensitivity']['fig2']['t_end']:.0f}",
             "confirmed" if a["verdict"] == "regular" and abs(rel) < 0.25 else "differs",
-            "rule: regular and |a/46 - 1| < 25% confirmed")
+            "rule: regular and |a/46 - 1| < 25% confirmed; strict lower envelope (window minima)")
+        if key == "J_B":
+            d = s["sensitivity_J_B_dense_edge_fig2"]
+            reld = d["envelope_coefficient"] / PAPER_ENVELOPE - 1
+            add("Fig. 5a read as the dense lower edge of log mu_B (rare deep dips ignored)", "a = 46",
+                f"a = {d['envelope_coefficient']:.1f} ({100 * reld:+.0f}%, rms {d['envelope_rms']:.3f}), verdict "
+                f"{d['verdict']}", "confirmed" if d["verdict"] == "regular" and abs(reld) < 0.25 else "differs",
+                f"envelope through the {d['quantile']:.2f}-quantile trough of each {d['window']:.0f} s window; log mu_B "
+                "of the symmetric can has sparse deep dips (beats of its two frequencies) that set the strict envelope")
         b = s["sensitivity"]["fig3"][key]
         add(f"Fig. {fig}b: asymmetric can, log mu{'_B' if key == 'J_B' else ''} grows linearly in t (mu exponential)",
             "exponential growth", f"verdict {b['verdict']}: slope {b['growth_rate']:.3f}, {b['efolds']:.0f} e-folds "

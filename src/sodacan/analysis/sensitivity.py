@@ -224,7 +224,7 @@ def jacobian_flow(model: Any, state0: Sequence[float], t_end: float, *, dt: floa
 
 # --------------------------------------------------------------------------------------
 # growth analysis
-def lower_envelope(t: np.ndarray, y: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray]:
+def lower_envelope(t: np.ndarray, y: np.ndarray, window: float, quantile: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Points of the lower envelope of a series that grows on average.
 
     The time axis is cut into consecutive windows of length ``window`` (a remainder shorter
@@ -241,6 +241,12 @@ def lower_envelope(t: np.ndarray, y: np.ndarray, window: float) -> tuple[np.ndar
     t, y : 1-D arrays of equal length, ``t`` increasing.
     window : float
         Window length (> 0), in the units of ``t``.
+    quantile : float
+        0 (default): the window minimum, the strict lower envelope.  ``0 < q < 1``: instead
+        of the minimum, the trough (local minimum of ``y``) nearest to the ``q``-quantile
+        of the window's troughs: a "dense lower edge" that ignores rare deep dips (as an
+        eye does when it draws an envelope; e.g. the beats of ``log mu_B`` of the
+        symmetric can).
 
     Returns
     -------
@@ -259,6 +265,17 @@ def lower_envelope(t: np.ndarray, y: np.ndarray, window: float) -> tuple[np.ndar
     mins = np.minimum.reduceat(np.where(np.isfinite(y), y, np.inf), starts)
     arg = np.array([s + int(np.argmin(np.where(np.isfinite(y[s:e]), y[s:e], np.inf)))
                     for s, e in zip(starts, np.r_[starts[1:], t.size])])
+    if quantile > 0:
+        if not quantile < 1:
+            raise ValueError(f"quantile must be in [0, 1), got {quantile!r}")
+        trough = np.zeros(t.size, dtype=bool)
+        trough[1:-1] = (y[1:-1] < y[:-2]) & (y[1:-1] <= y[2:]) & np.isfinite(y[1:-1])
+        for w, (s, e) in enumerate(zip(starts, np.r_[starts[1:], t.size])):
+            k = s + np.flatnonzero(trough[s:e])
+            if k.size:
+                target = np.quantile(y[k], quantile)
+                arg[w] = k[int(np.argmin(np.abs(y[k] - target)))]
+                mins[w] = y[arg[w]]
     suffix = np.minimum.accumulate(mins[::-1])[::-1]
     keep = (mins <= suffix) & np.isfinite(mins)
     return t[arg[keep]], y[arg[keep]]
@@ -347,7 +364,7 @@ def _fit_log1p(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 
 def fit_growth(t: Any, log_mu: Any, *, window: float | None = None, t_min: float = 0.0,
-               min_efolds: float = MIN_EFOLDS, rms_ratio: float = 1.0) -> GrowthFit:
+               min_efolds: float = MIN_EFOLDS, rms_ratio: float = 1.0, quantile: float = 0.0) -> GrowthFit:
     """Fit the lower envelope of ``log mu(t)`` with linear and exponential growth of ``mu``.
 
     Parameters
@@ -364,6 +381,9 @@ def fit_growth(t: Any, log_mu: Any, *, window: float | None = None, t_min: float
         See the rule below (default :data:`MIN_EFOLDS` = 6).
     rms_ratio : float
         See the rule below (default 1).
+    quantile : float
+        Envelope definition of :func:`lower_envelope`: 0 the strict lower envelope
+        (default), ``0 < q < 1`` the dense lower edge of the troughs.
 
     Returns
     -------
@@ -410,7 +430,7 @@ def fit_growth(t: Any, log_mu: Any, *, window: float | None = None, t_min: float
     span = float(t[-1] - t[0])
     if window is None:
         window = max(span / 100.0, 2.0 * float(np.median(np.diff(t))))
-    te, ye = lower_envelope(t, y, window)
+    te, ye = lower_envelope(t, y, window, quantile)
     if te.size < 3:
         raise ValueError(f"only {te.size} envelope points: use a smaller window or a longer series")
     a, rms_log = _fit_log1p(te, ye)
