@@ -21,6 +21,8 @@ def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = Non
              engine: Annotated[str, typer.Option("--engine", help="dop853 (compiled) or scipy (oracle, slow).")] = "dop853",
              output: Annotated[Optional[Path], typer.Option("-o", "--output", help="Write the trajectory to FILE.nc.")] = None,
              plot: Annotated[Optional[Path], typer.Option("--plot", help="Write a figure FILE.png (or .pdf, .svg).")] = None,
+             animate: Annotated[Optional[Path], typer.Option("--animate", help="Write an animation FILE.gif (or .mp4 with ffmpeg); see 'sodacan animate' for options.")] = None,
+             view: Annotated[Optional[Path], typer.Option("--view", help="Write a self-contained 3D viewer FILE.html; see 'sodacan view'.")] = None,
              as_json: JsonOpt = False) -> None:
     """Integrate one trajectory; report energy drift, steps and toppling."""
     from ..engine.simulate import DEFAULT_TOL, ENGINES
@@ -36,6 +38,10 @@ def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = Non
         raise InputError(f"--dt {step} is larger than --t-end {horizon}")
     check_output(output, (".nc",), "-o")
     check_output(plot, (".png", ".pdf", ".svg"), "--plot")
+    from .animate import check_animation_path, check_view_path
+
+    check_animation_path(animate, "--animate")
+    check_view_path(view, "--view")
     warn_topple(can, y0)
 
     from ..engine.simulate import simulate as run
@@ -50,12 +56,23 @@ def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = Non
         from ..plots import plot_simulation
 
         plot_simulation(ds, plot)
+    shown, extra = [], {}
+    if animate is not None:
+        from .animate import describe_animation, write_animation
+
+        extra["animation"] = write_animation(ds, animate)
+        shown.append(describe_animation(extra["animation"]))
+    if view is not None:
+        from .animate import describe_view, write_view
+
+        extra["view"] = write_view(ds, view)
+        shown.append(describe_view(extra["view"]))
     final = [float(ds[n].values[-1]) for n in can.state_names]
     summary = {"energy_drift": a["energy_drift"], "toppled": bool(a["toppled"]), "t_topple": a["t_topple"],
                "t_final": a["t_final"], "steps": a["steps"], "rejected": a["rejected"], "nfev": a["nfev"],
                "h_min": a["h_min"], "final_state": final, "E0": a["E0"], "E_star": a["E_star"],
                "phi_star": a["phi_star"], "tol": tolerance, "engine": a["engine"], "seconds": seconds,
-               "parameters": can.params(), "state0": list(y0)}
+               "parameters": can.params(), "state0": list(y0), **extra}
     if as_json:
         emit_json(summary)
     else:
@@ -64,3 +81,5 @@ def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = Non
               f"(rejected {a['rejected']}, smallest {a['h_min']:.2e})  {top}  [{seconds:.2f} s]")
         print("final state [psi, psi_dot, phi, phi_dot, theta, theta_dot] = "
               + ", ".join(f"{v:.10g}" for v in final))
+        for line in shown:
+            print(line)

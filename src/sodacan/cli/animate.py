@@ -1,0 +1,151 @@
+"""``sodacan animate`` (GIF/MP4 of a run) and ``sodacan view`` (self-contained 3D viewer in HTML)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Annotated, Any, Optional
+
+import typer
+
+from ._common import InputError, JsonOpt, app, check_output, emit_json, positive
+
+__all__ = ["check_animation_path", "check_view_path", "parse_size", "write_animation", "write_view"]
+
+RunArg = Annotated[Path, typer.Argument(metavar="RUN.nc", help="Trajectory written by 'sodacan simulate -o'.",
+                                        show_default=False)]
+
+
+def check_animation_path(path: Optional[Path], option: str) -> None:
+    """Suffix .gif/.mp4, existing directory, and ffmpeg on PATH for .mp4 (else :class:`InputError`)."""
+    if path is None:
+        return
+    check_output(path, (".gif", ".mp4"), option)
+    from ..viz.animate import check_animation_output
+
+    try:
+        check_animation_output(path)
+    except ValueError as err:
+        raise InputError(f"{option} {err}") from None
+
+
+def check_view_path(path: Optional[Path], option: str) -> None:
+    """Suffix .html and existing directory (else :class:`InputError`)."""
+    check_output(path, (".html", ".htm"), option)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"640x480"`` -> ``(640, 480)``."""
+    m = re.fullmatch(r"\s*(\d{1,5})\s*[xX*]\s*(\d{1,5})\s*", text)
+    if not m:
+        raise InputError(f"--size: expected WIDTHxHEIGHT in pixels such as 640x480, got {text!r}")
+    return int(m.group(1)), int(m.group(2))
+
+
+def _time(name: str, text: Optional[str]) -> Optional[float]:
+    from .._parse import parse_number
+
+    if text is None:
+        return None
+    try:
+        return parse_number(text)
+    except ValueError as err:
+        raise InputError(f"{name}: {err}") from None
+
+
+def _load(run: Path) -> Any:
+    from ..viz import load_trajectory
+
+    if run.suffix.lower() != ".nc":
+        raise InputError(f"{run}: expected a trajectory file ending in .nc (from 'sodacan simulate -o')")
+    try:
+        return load_trajectory(run)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+
+
+_OPTION_NAMES = {"speed": "--speed", "fps": "--fps", "t_start": "--t-start", "t_stop": "--t-stop", "size": "--size"}
+
+
+def write_animation(ds: Any, path: Path, **kwargs: Any) -> dict[str, Any]:
+    """:func:`sodacan.viz.animate` with bad arguments turned into :class:`InputError`."""
+    from ..viz import animate
+
+    try:
+        return animate(ds, path, **kwargs)
+    except ValueError as err:
+        msg = re.sub(r"\b(" + "|".join(_OPTION_NAMES) + r")\b", lambda m: _OPTION_NAMES[m.group(1)], str(err))
+        raise InputError(msg if str(path) in msg else f"{path}: {msg}") from None
+
+
+def write_view(ds: Any, path: Path, **kwargs: Any) -> dict[str, Any]:
+    """:func:`sodacan.viz.write_viewer` with bad arguments turned into :class:`InputError`."""
+    from ..viz import write_viewer
+
+    try:
+        return write_viewer(ds, path, **kwargs)
+    except ValueError as err:
+        raise InputError(f"{path}: {err}" if str(path) not in str(err) else str(err)) from None
+
+
+def describe_animation(info: dict[str, Any]) -> str:
+    """One line about a written animation."""
+    return (f"wrote {info['path']}: {info['frames']} frames at {info['fps']:g} fps, t = {info['t_start']:g} .. "
+            f"{info['t_stop']:g} at {info['speed']:g}x speed [{info['seconds']:.1f} s]")
+
+
+def describe_view(info: dict[str, Any]) -> str:
+    """One line about a written viewer page."""
+    return (f"wrote {info['path']}: {info['frames']} frames, {info['bytes'] / 1e6:.2f} MB, self-contained "
+            f"(open it in a browser) [{info['seconds']:.1f} s]")
+
+
+@app.command()
+def animate(run: RunArg,
+            output: Annotated[Optional[Path], typer.Option("-o", "--output", help="FILE.gif, or FILE.mp4 (needs ffmpeg); default: RUN with .gif.")] = None,
+            speed: Annotated[Optional[str], typer.Option("--speed", help="Playback speed-up factor (2: twice real time). Default 1.")] = None,
+            fps: Annotated[Optional[str], typer.Option("--fps", help="Frames per second (GIF: at most 50). Default 20.")] = None,
+            t_start: Annotated[Optional[str], typer.Option("--t-start", help="Start of the time window (default: first sample).")] = None,
+            t_stop: Annotated[Optional[str], typer.Option("--t-stop", help="End of the time window (default: last sample).")] = None,
+            size: Annotated[str, typer.Option("--size", help="WIDTHxHEIGHT in pixels.")] = "640x480",
+            elev: Annotated[Optional[str], typer.Option("--elev", help="Camera elevation in degrees (default 22).")] = None,
+            azim: Annotated[Optional[str], typer.Option("--azim", help="Camera azimuth in degrees (default -60).")] = None,
+            as_json: JsonOpt = False) -> None:
+    """Animate a run: the can (drawn 2H tall), its point mass, the table, the contact point's trace, the path of G
+    and phi(t), from the library's kinematics."""
+    path = output if output is not None else run.with_suffix(".gif")
+    check_animation_path(path, "-o")
+    kwargs: dict[str, Any] = {"speed": positive("--speed", speed, 1.0), "fps": positive("--fps", fps, 20.0),
+                              "t_start": _time("--t-start", t_start), "t_stop": _time("--t-stop", t_stop),
+                              "size": parse_size(size)}
+    for name, text, key in (("--elev", elev, "elev"), ("--azim", azim, "azim")):
+        value = _time(name, text)
+        if value is not None:
+            kwargs[key] = value
+    if "elev" in kwargs and not -90 <= kwargs["elev"] <= 90:
+        raise InputError(f"--elev must lie in [-90, 90] degrees, got {kwargs['elev']:g}")
+    ds = _load(run)
+    info = write_animation(ds, path, **kwargs)
+    if as_json:
+        emit_json(info)
+    else:
+        print(describe_animation(info))
+
+
+@app.command()
+def view(run: RunArg,
+         output: Annotated[Optional[Path], typer.Option("-o", "--output", help="FILE.html; default: RUN with .html.")] = None,
+         max_frames: Annotated[int, typer.Option("--max-frames", help="Embed at most this many frames (longer runs are resampled).")] = 3000,
+         as_json: JsonOpt = False) -> None:
+    """Write one self-contained HTML page (works offline) with a 3D view of the can on the table: drag to rotate,
+    wheel to zoom, play/pause/scrub, speed, and phi(t) with a moving cursor."""
+    path = output if output is not None else run.with_suffix(".html")
+    check_view_path(path, "-o")
+    if not 2 <= max_frames <= 100_000:
+        raise InputError(f"--max-frames must lie in [2, 100000], got {max_frames}")
+    ds = _load(run)
+    info = write_view(ds, path, max_frames=max_frames)
+    if as_json:
+        emit_json(info)
+    else:
+        print(describe_view(info))

@@ -1,0 +1,128 @@
+"""A self-contained HTML page with a 3D view of the rocking can (plain canvas, no library).
+
+The page embeds the trajectory as JSON: for each frame the bottom-rim centre ``B``, the axis
+``A = height e_z2``, the body radii ``U = R e_x3`` and ``V = R e_y3``, the point mass ``E``,
+the contact point ``P``, the centre ``G`` and ``phi``, all computed in Python by
+:func:`sodacan.viz.can_outline` from the library kinematics.  The browser only draws: rim
+points are ``B + cos(a) U + sin(a) V`` (plus ``A`` on the top rim), the same formula as
+:meth:`CanOutline.rim`, projected with a small perspective camera that the mouse orbits
+(drag), pans (shift-drag or right-drag) and zooms (wheel).  Nothing is fetched: the file
+works offline.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._page import PAGE
+from ._shapes import can_outline
+
+__all__ = ["viewer_data", "viewer_html", "write_viewer", "check_viewer_output", "MAX_FRAMES"]
+
+#: Frames embedded at most; longer runs are resampled evenly (the page interpolates between frames).
+MAX_FRAMES = 3000
+
+
+def check_viewer_output(path: Path) -> None:
+    """Raise ``ValueError`` unless ``path`` is a writable ``.html`` file name."""
+    if path.suffix.lower() not in (".html", ".htm"):
+        raise ValueError(f"{path}: expected a file ending in .html")
+    if not path.parent.is_dir():
+        raise ValueError(f"{path}: directory {path.parent} does not exist")
+
+
+def _nice_step(span: float) -> float:
+    raw = span / 10
+    k = 10 ** math.floor(math.log10(raw))
+    return min((s * k for s in (1, 2, 2.5, 5, 10)), key=lambda s: abs(s - raw))
+
+
+def viewer_data(ds: Any, *, max_frames: int = MAX_FRAMES, height: float | None = None,
+                title: str | None = None) -> dict[str, Any]:
+    """The JSON-ready data of the viewer page (see the module docstring for the fields)."""
+    if not (isinstance(max_frames, int) and max_frames >= 2):
+        raise ValueError(f"max_frames must be an integer >= 2, got {max_frames!r}")
+    t_all = np.asarray(ds["t"].values, dtype=float)
+    times = None if len(t_all) <= max_frames else np.linspace(t_all[0], t_all[-1], max_frames)
+    out = can_outline(ds, times, height=height)
+    R = out.R
+    # about 1e-5 R resolution for lengths; 1e-5 rad for phi; 1e-4 of the step for t
+    dl = int(min(12, max(0, math.ceil(-math.log10(R)) + 5)))
+    dt = float(np.min(np.diff(out.t)))
+    dtt = int(min(12, max(0, math.ceil(-math.log10(dt)) + 3)))
+
+    def flat(a: np.ndarray, d: int) -> list[float]:
+        return np.round(np.asarray(a, dtype=float), d).ravel().tolist()
+
+    lo, hi = out.bounds()
+    cx, cy = float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2
+    half = max(float(hi[0] - lo[0]), float(hi[1] - lo[1])) / 2 + 0.5 * R
+    a = ds.attrs
+
+    def attr(k: str) -> Any:
+        v = a.get(k)
+        if v is None:
+            return None
+        v = np.asarray(v)
+        if v.ndim == 0:
+            x = v.item()
+            return x if not isinstance(x, float) or math.isfinite(x) else None
+        return [float(x) for x in v.ravel()]
+
+    params = {k: attr(k) for k in ("m", "R", "H", "A", "C", "g", "m_o")}
+    meta = {
+        "title": title if title is not None else f"sodacan: m_o = {out.m_o:g}, R = {R:g}, H = {out.H:g}",
+        "R": R, "H": out.H, "height": out.height, "m_o": out.m_o, "params": params,
+        "state0": attr("state0"), "toppled": bool(attr("toppled") or 0), "t_topple": attr("t_topple"),
+        "energy_drift": attr("energy_drift"), "version": attr("sodacan_version"),
+        "table": {"cx": round(cx, dl), "cy": round(cy, dl), "half": round(half, dl),
+                  "step": _nice_step(2 * half)},
+        "top": round(float(hi[2]), dl), "frames": len(out), "resampled": times is not None,
+    }
+    return {
+        "meta": meta, "t": flat(out.t, dtt), "phi": flat(out.phi, 5),
+        "B": flat(out.bottom, dl), "A": flat(out.top - out.bottom, dl), "U": flat(out.u, dl),
+        "V": flat(out.v, dl), "E": flat(out.E, dl), "P": flat(out.P[:, :2], dl), "G": flat(out.G, dl),
+    }
+
+
+def _page(data: dict[str, Any]) -> str:
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    # inside <script>: no "</script>" or "<!--" can appear once every "<" is escaped
+    text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    return PAGE.replace("__TITLE__", html.escape(data["meta"]["title"])).replace("__DATA__", text)
+
+
+def viewer_html(ds: Any, **kwargs: Any) -> str:
+    """The viewer page as one string (keyword arguments as for :func:`viewer_data`)."""
+    return _page(viewer_data(ds, **kwargs))
+
+
+def write_viewer(ds: Any, path: str | Path, **kwargs: Any) -> dict[str, Any]:
+    """Write the viewer page to ``path`` atomically (temporary file, then rename).
+
+    Keyword arguments as for :func:`viewer_data`.  Returns ``path, frames, bytes, seconds``.
+    Raises ``ValueError`` for a bad path or a Dataset that is not a trajectory (nothing is
+    written then).
+    """
+    path = Path(path)
+    check_viewer_output(path)
+    start = time.perf_counter()
+    data = viewer_data(ds, **kwargs)
+    page = _page(data)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        tmp.write_text(page, encoding="utf-8")
+        tmp.replace(path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return {"path": str(path), "frames": data["meta"]["frames"], "bytes": len(page.encode("utf-8")),
+            "seconds": time.perf_counter() - start}
