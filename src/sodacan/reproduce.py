@@ -26,6 +26,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ._json import jsonable
 from ._version import __version__
 from .cases import case
 from .engine.simulate import DEFAULT_TOL, simulate
@@ -89,38 +90,9 @@ class _Cache:
             return json.loads(path.read_text()), True
         obj = compute()
         tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(obj, default=_json_default))
+        tmp.write_text(json.dumps(jsonable(obj)))
         tmp.replace(path)
         return obj, False
-
-
-def _json_default(v: Any) -> Any:
-    if isinstance(v, (np.floating,)):
-        return float(v)
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, np.bool_):
-        return bool(v)
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    raise TypeError(type(v))
-
-
-def _clean(obj: Any) -> Any:
-    """JSON-safe copy: NaN/inf -> None, numpy -> python."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        return float(obj) if math.isfinite(float(obj)) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
 
 
 def _atomic_text(path: Path, text: str) -> None:
@@ -380,7 +352,7 @@ def reproduce(out: str | Path = "paper", *, quick: bool = False, progress: bool 
                       "files": sorted(files + ["summary.json", "REPORT.md"]),
                       "versions": _versions(), "tolerance": DEFAULT_TOL}
     summary["claims"] = _claims(summary)
-    _atomic_text(out / "summary.json", json.dumps(_clean(summary), indent=2))
+    _atomic_text(out / "summary.json", json.dumps(jsonable(summary), indent=2))
     _atomic_text(out / "REPORT.md", _report(summary))
     return summary
 

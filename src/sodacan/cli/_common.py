@@ -127,22 +127,8 @@ def write_netcdf(ds: Any, path: Path) -> None:
             tmp.unlink()
 
 
-def _jsonable(v: Any) -> Any:
-    import numpy as np
-
-    if isinstance(v, (np.floating, float)):
-        return None if not math.isfinite(float(v)) else float(v)
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, np.ndarray):
-        return [_jsonable(x) for x in v.tolist()]
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, dict):
-        return {k: _jsonable(x) for k, x in v.items()}
-    return v
-
-
 def emit_json(obj: dict[str, Any]) -> None:
     """One JSON object on stdout."""
-    print(json.dumps(_jsonable(obj)))
+    from .._json import jsonable
+
+    print(json.dumps(jsonable(obj)))
