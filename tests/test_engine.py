@@ -229,3 +229,13 @@ def test_simulate_rejects_bad_arguments(fig3, bad):
     args.update(bad)
     with pytest.raises(ValueError):
         sodacan.simulate(fig3.can, args.pop("state0"), args.pop("t_end"), **args)
+
+
+def test_derived_form_integrates_like_the_appendix_form(fig3):
+    """The engine generated from the first-principles derivation conserves energy and
+    follows the same trajectory as the one generated from the appendix (inside the
+    predictability horizon)."""
+    a = sodacan.simulate(fig3.can, fig3.state0, 8.0, form="appendix")
+    d = sodacan.simulate(fig3.can, fig3.state0, 8.0, form="derived")
+    assert d.attrs["form"] == "derived" and d.attrs["energy_drift"] < 1e-10
+    assert float(np.abs(a.phi - d.phi).max()) < 1e-8
