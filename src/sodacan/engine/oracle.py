@@ -57,7 +57,7 @@ def solve_scipy(model: Any, y0: Sequence[float], t0: float, t_end: float, t_eval
         y = np.vstack([y, np.asarray(ev_y)[order[-1]]]) if len(ev_t) else y
     n = len(y0)
     return Solution(t=t, y=y, status=status, t_final=float(t[-1]), y_final=y[-1],
-                    h_last=float("nan"), steps=int(res.nfev // 12), rejected=-1, nfev=int(res.nfev),
+                    h_last=float("nan"), steps=-1, rejected=-1, nfev=int(res.nfev),  # solve_ivp does not count steps
                     h_min=float("nan"), h_max=float("nan"),
                     event_t=np.asarray(ev_t)[order] if ev_t else np.empty(0),
                     event_index=np.asarray(ev_k, dtype=np.int64)[order] if ev_k else np.empty(0, np.int64),
