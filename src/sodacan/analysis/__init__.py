@@ -4,6 +4,8 @@
   (paper, Section 3, Figs 4-6); :func:`fit_growth` - envelope fits and a verdict.
 * :func:`lyapunov_spectrum` - all six exponents by QR re-orthonormalisation (Benettin
   et al. 1980), with convergence history and uncertainty; :func:`max_exponent`.
+* :func:`periodicity`, :func:`phi_maxima` - periods and spreads at the maxima of phi.
+* :func:`topple_census` - the no-toppling criterion tested on sampled initial conditions.
 * :mod:`sodacan.analysis.figures` - plots (matplotlib, imported lazily).
 """
 
@@ -14,3 +16,6 @@ from .sensitivity import fit_growth as fit_growth
 from .sensitivity import growth_report as growth_report
 from .sensitivity import jacobian_flow as jacobian_flow
 from .sensitivity import lower_envelope as lower_envelope
+from .periodicity import periodicity as periodicity
+from .periodicity import phi_maxima as phi_maxima
+from .toppling import topple_census as topple_census
