@@ -16,9 +16,9 @@ def test_samples_have_the_requested_energy_and_tilt():
     rng = np.random.default_rng(0)
     _, E_star = can.topple_threshold()
     for _ in range(20):
-        y = sample_at_energy(can, rng, 0.97 * E_star, 0.3)
-        assert y[2] == 0.3
-        assert can.energy(y) == pytest.approx(0.97 * E_star, rel=1e-12)
+        y = sample_at_energy(can, rng, 0.99 * E_star, 0.1)  # above V(0.1, theta) for every theta
+        assert y[2] == 0.1
+        assert can.energy(y) == pytest.approx(0.99 * E_star, rel=1e-12)
 
 
 def test_sample_is_refused_below_the_potential():
