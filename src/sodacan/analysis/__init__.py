@@ -6,6 +6,9 @@
   et al. 1980), with convergence history and uncertainty; :func:`max_exponent`.
 * :func:`periodicity`, :func:`phi_maxima` - periods and spreads at the maxima of phi.
 * :func:`topple_census` - the no-toppling criterion tested on sampled initial conditions.
+* :func:`chaos_indicators` - MEGNO and FLI with the maximal exponent in one run;
+  :func:`sweep` - chaos maps over parameter / initial-state grids (Zarr, resumable,
+  local processes or Dask); :func:`poincare_section` - crossings of phi_dot = 0.
 * :mod:`sodacan.analysis.figures` - plots (matplotlib, imported lazily).
 """
 
@@ -19,3 +22,6 @@ from .sensitivity import lower_envelope as lower_envelope
 from .periodicity import periodicity as periodicity
 from .periodicity import phi_maxima as phi_maxima
 from .toppling import topple_census as topple_census
+from .indicators import chaos_indicators as chaos_indicators
+from .section import poincare_section as poincare_section
+from .sweep import sweep as sweep

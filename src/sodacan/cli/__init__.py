@@ -14,6 +14,7 @@ import typer
 from . import analysis as _analysis  # noqa: F401  (registers the commands)
 from . import reproduce as _reproduce  # noqa: F401
 from . import simulate as _simulate  # noqa: F401
+from . import sweep as _sweep  # noqa: F401
 from . import animate as _animate  # noqa: F401
 from ._common import InputError, app, click_exc
 

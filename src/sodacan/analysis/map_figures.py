@@ -1,0 +1,345 @@
+"""Figures of chaos maps (:mod:`.sweep`) and Poincare sections (:mod:`.section`).
+
+* 1-D map: one curve per variable against the axis;
+* 2-D map: one image per variable (``pcolormesh`` on the real coordinates) with a colour bar;
+* 3-D map: small multiples, one 2-D panel per value of the ``facet`` axis, shared colour
+  scale.
+
+Points not yet computed (``done = 0``) are left blank; points where the can toppled are
+drawn in grey (their indicators cover only the time before toppling).  matplotlib is
+imported lazily (Agg backend); figures are saved atomically.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+__all__ = ["plot_map", "plot_section", "MapPlotError", "PLOTTABLE", "DEFAULT_VARIABLES"]
+
+#: variables plot-map can draw
+PLOTTABLE = ("max_exponent", "megno", "megno_y", "fli", "energy_drift", "E0", "t_topple", "t_final", "steps")
+#: drawn when none are named (those present in the store)
+DEFAULT_VARIABLES = ("max_exponent", "megno")
+#: MEGNO colour scale: 2 is regular; the top is clipped here unless --vmax says otherwise
+MEGNO_VMAX = 8.0
+TOPPLED_COLOR = "0.82"
+TOPPLED_HATCH = "////"
+
+_LABELS = {
+    "m": r"$m$", "R": r"$R$", "H": r"$H$", "A": r"$A$", "C": r"$C$", "g": r"$g$", "m_o": r"$m_o$",
+    "psi": r"$\psi(0)$", "psi_dot": r"$\dot\psi(0)$", "phi": r"$\phi(0)$", "phi_dot": r"$\dot\phi(0)$",
+    "theta": r"$\theta(0)$", "theta_dot": r"$\dot\theta(0)$",
+    "max_exponent": r"max Lyapunov exponent $\lambda$", "megno": r"MEGNO $\langle Y\rangle$",
+    "megno_y": r"MEGNO $Y$", "fli": "FLI", "energy_drift": "energy drift", "E0": r"$E_0$",
+    "t_topple": "time of toppling", "t_final": "averaging time", "steps": "integrator steps",
+}
+_CMAPS = {"max_exponent": "magma", "megno": "viridis", "megno_y": "viridis", "fli": "viridis",
+          "energy_drift": "cividis", "E0": "cividis", "t_topple": "cividis", "t_final": "cividis", "steps": "cividis"}
+_STATE_LABELS = {"psi": r"$\psi$", "psi_dot": r"$\dot\psi$", "phi": r"$\phi$", "phi_dot": r"$\dot\phi$",
+                 "theta": r"$\theta$", "theta_dot": r"$\dot\theta$"}
+
+
+class MapPlotError(ValueError):
+    """The map cannot be drawn as asked (one-line message)."""
+
+
+def _plt() -> Any:
+    from ..plots import _plt as plt
+
+    return plt()
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    """Cell edges around centres ``v`` (midpoints; half a step beyond the ends)."""
+    v = np.asarray(v, dtype=float)
+    if v.size == 1:
+        w = 0.5 * max(abs(v[0]), 1.0) * 0.1
+        return np.array([v[0] - w, v[0] + w])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def _norm(name: str, values: np.ndarray, vmin: float | None, vmax: float | None) -> Any:
+    from matplotlib.colors import LogNorm, Normalize
+
+    finite = values[np.isfinite(values)]
+    if name == "energy_drift":
+        for opt, v in (("--vmin", vmin), ("--vmax", vmax)):
+            if v is not None and not v > 0:
+                raise MapPlotError(f"{opt} {v:g}: energy_drift is drawn on a log scale, give a positive value")
+        pos = finite[finite > 0]
+        lo = vmin if vmin is not None else (float(pos.min()) if pos.size else 1e-16)
+        hi = vmax if vmax is not None else (float(pos.max()) if pos.size else 1.0)
+        return LogNorm(vmin=lo, vmax=max(hi, lo * 10))
+    lo = vmin if vmin is not None else (float(np.min(finite)) if finite.size else 0.0)
+    if name in ("max_exponent", "megno", "megno_y", "fli") and vmin is None:
+        lo = min(0.0, lo)
+    if vmax is not None:
+        hi = vmax
+    elif name == "megno":
+        hi = MEGNO_VMAX
+    else:
+        hi = float(np.percentile(finite, 99)) if finite.size else 1.0
+    if not hi > lo:
+        hi = lo + 1.0
+    return Normalize(vmin=lo, vmax=hi)
+
+
+def _title(ds: Any) -> str:
+    a = ds.attrs
+    fixed = [f"{k}={a[f'param_{k}']:.4g}" for k in ("m_o",) if isinstance(a.get(f"param_{k}"), (int, float))]
+    return (f"chaos map, t = {a.get('t_end', float('nan')):g}, tol = {a.get('tol', float('nan')):g}"
+            + (", " + ", ".join(fixed) if fixed else "")
+            + f"  ({int(ds['done'].values.sum())}/{ds['done'].size} points)")
+
+
+def plot_map(ds: Any, path: str | Path | None = None, *, variables: Sequence[str] | None = None,
+             facet: str | None = None, vmin: float | None = None, vmax: float | None = None,
+             title: str | None = None, mark: dict[str, float] | None = None, mark_label: str = "marked") -> Any:
+    """Draw a sweep Dataset (:func:`sodacan.analysis.sweep.open_map`); returns the figure.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset of a sweep.
+    path : file to write (``.png``, ``.pdf``, ``.svg``), optional.
+    variables : which variables (default :data:`DEFAULT_VARIABLES` present in the store).
+    facet : for 3-D maps, the axis with one panel per value (default the first axis).
+    vmin, vmax : colour scale (1-D: y-axis limits); default robust (MEGNO: 0 to 8, so
+        that 2 = regular stands out and chaotic points saturate).
+    title : figure title.
+    mark : a point to mark, ``{axis name: value}`` for every axis of the map (1-D: a
+        vertical line; 2-D and 3-D: a star in the panels that contain it).
+    mark_label : its legend label.
+    """
+    if "done" not in ds:
+        raise MapPlotError("not a sweep Dataset (no 'done' variable)")
+    dims = list(ds["done"].dims)
+    if variables is None:
+        variables = [v for v in DEFAULT_VARIABLES if v in ds] or ["max_exponent"]
+    for v in variables:
+        if v not in PLOTTABLE:
+            raise MapPlotError(f"--var {v!r}: choose from {', '.join(p for p in PLOTTABLE if p in ds)}")
+        if v not in ds:
+            raise MapPlotError(f"--var {v!r}: the store has no such variable (it has "
+                               f"{', '.join(p for p in PLOTTABLE if p in ds)})")
+    if facet is not None and len(dims) != 3:
+        raise MapPlotError(f"--facet is for 3-D maps; this map has {len(dims)} axis(es) ({', '.join(dims)})")
+    if facet is not None and facet not in dims:
+        raise MapPlotError(f"--facet {facet!r}: not an axis of this map ({', '.join(dims)})")
+    if int(ds["done"].values.sum()) == 0:
+        raise MapPlotError("no point of this map is done yet")
+    if mark is not None and set(mark) != set(dims):
+        raise MapPlotError(f"--mark needs a value for each axis of the map ({', '.join(dims)}), got "
+                           f"{', '.join(mark) or 'none'}")
+    plt = _plt()
+    done = ds["done"].values.astype(bool)
+    toppled = (ds["toppled"].values == 1) & done
+
+    def masked(v: str) -> np.ndarray:
+        a = np.asarray(ds[v].values, dtype=float).copy()
+        a[~done] = np.nan
+        return a
+
+    if len(dims) == 1:
+        fig = _plot_1d(plt, ds, dims[0], variables, masked, toppled, vmin, vmax)
+    elif len(dims) == 2:
+        fig = _plot_2d(plt, ds, dims, variables, masked, toppled, vmin, vmax)
+    else:
+        fig = _plot_3d(plt, ds, dims, variables, masked, toppled, facet or dims[0], vmin, vmax)
+    if mark is not None:
+        _mark(fig, dims, mark, mark_label, facet or dims[0], ds)
+    fig.suptitle(title or _title(ds), fontsize=11)
+    if len(dims) < 3:
+        fig.tight_layout(rect=(0, 0, 1, 0.95))
+    if path is not None:
+        from ..plots import save_figure
+
+        save_figure(fig, path)
+    return fig
+
+
+def _mark(fig: Any, dims: list[str], mark: dict[str, float], label: str, facet: str, ds: Any) -> None:
+    """Draw the marked point on every panel that shows it."""
+    for ax in fig.axes:
+        if ax.get_label() == "<colorbar>" or not ax.get_visible() or not ax.axison:
+            continue
+        if len(dims) == 1:
+            ax.axvline(mark[dims[0]], color="C3", lw=1.0, ls="--", label=label)
+            ax.legend(fontsize=8)
+            continue
+        rest = [d for d in dims if d != facet] if len(dims) == 3 else dims
+        if len(dims) == 3:
+            # only the panel whose facet value is nearest the marked one
+            vals = ds[facet].values
+            near = vals[int(np.argmin(np.abs(vals - mark[facet])))]
+            if not ax.get_title().endswith(f"= {near:.4g}"):
+                continue
+        ax.plot([mark[rest[0]]], [mark[rest[1]]], marker="*", ms=13, color="white", mec="black", mew=1.0,
+                ls="none", label=label)
+        handles, labels = ax.get_legend_handles_labels()
+        if ax.get_legend() is not None:
+            handles = list(ax.get_legend().legend_handles) + [h for h, lab in zip(handles, labels) if lab == label]
+            labels = [t.get_text() for t in ax.get_legend().get_texts()] + [label]
+        ax.legend(handles, labels, loc="upper right", fontsize=7, framealpha=0.85)
+
+
+def _plot_1d(plt: Any, ds: Any, dim: str, variables: Sequence[str], masked: Any, toppled: np.ndarray,
+             vmin: float | None, vmax: float | None) -> Any:
+    x = ds[dim].values
+    fig, axes = plt.subplots(len(variables), 1, figsize=(8, 2.6 * len(variables) + 0.8), sharex=True, squeeze=False)
+    for ax, v in zip(axes[:, 0], variables):
+        y = masked(v)
+        ok = ~toppled
+        ax.plot(x, np.where(ok, y, np.nan), "-o", ms=3, lw=1.0, color="C0", label=v)
+        if toppled.any():
+            ax.plot(x[toppled], y[toppled], "x", color="0.5", ms=5, label="toppled (value up to toppling)")
+            ax.legend(fontsize=8)
+        if v == "megno":
+            ax.axhline(2.0, color="k", lw=0.6, ls=":")
+        if v == "energy_drift":
+            ax.set_yscale("log")
+        ax.set_ylabel(_LABELS.get(v, v), fontsize=9)
+        if vmin is not None or vmax is not None:
+            ax.set_ylim(vmin, vmax)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel(_LABELS.get(dim, dim))
+    return fig
+
+
+def _image(ax: Any, x: np.ndarray, y: np.ndarray, z: np.ndarray, toppled: np.ndarray, cmap: str, norm: Any) -> Any:
+    """``z[i, j]`` at ``(x[i], y[j])``; toppled cells grey."""
+    cm = plt_cmap(cmap)
+    im = ax.pcolormesh(_edges(x), _edges(y), z.T, cmap=cm, norm=norm, shading="flat")
+    if toppled.any():
+        from matplotlib.collections import PatchCollection
+        from matplotlib.patches import Rectangle
+
+        ex, ey = _edges(x), _edges(y)
+        cells = [Rectangle((ex[i], ey[j]), ex[i + 1] - ex[i], ey[j + 1] - ey[j]) for i, j in zip(*np.nonzero(toppled))]
+        ax.add_collection(PatchCollection(cells, facecolor=TOPPLED_COLOR, edgecolor="0.45", hatch=TOPPLED_HATCH,
+                                          linewidth=0.0))
+    return im
+
+
+def plt_cmap(name: str) -> Any:
+    import matplotlib
+
+    return matplotlib.colormaps[name].with_extremes(bad="white")
+
+
+def _toppled_legend(ax: Any, toppled: np.ndarray) -> None:
+    if toppled.any():
+        from matplotlib.patches import Patch
+
+        ax.legend(handles=[Patch(facecolor=TOPPLED_COLOR, edgecolor="0.45", hatch=TOPPLED_HATCH, label="toppled")],
+                  loc="upper right", fontsize=7, framealpha=0.85)
+
+
+def _plot_2d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], masked: Any, toppled: np.ndarray,
+             vmin: float | None, vmax: float | None) -> Any:
+    x, y = ds[dims[0]].values, ds[dims[1]].values
+    n = len(variables)
+    fig, axes = plt.subplots(1, n, figsize=(5.6 * n, 4.6), squeeze=False)
+    for ax, v in zip(axes[0], variables):
+        z = masked(v)
+        norm = _norm(v, z[~toppled], vmin, vmax)
+        im = _image(ax, x, y, z, toppled, _CMAPS.get(v, "viridis"), norm)
+        extend = "max" if np.nanmax(np.where(toppled, np.nan, z), initial=-np.inf) > norm.vmax else "neither"
+        cb = fig.colorbar(im, ax=ax, extend=extend)
+        cb.set_label(_LABELS.get(v, v))
+        ax.set_xlabel(_LABELS.get(dims[0], dims[0]))
+        ax.set_ylabel(_LABELS.get(dims[1], dims[1]))
+        _toppled_legend(ax, toppled)
+    return fig
+
+
+def _plot_3d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], masked: Any, toppled: np.ndarray,
+             facet: str, vmin: float | None, vmax: float | None) -> Any:
+    k = dims.index(facet)
+    rest = [d for d in dims if d != facet]
+    fv = ds[facet].values
+    nf = fv.size
+    ncol = min(nf, 5)
+    nrow_per = math.ceil(nf / ncol)
+    nrow = nrow_per * len(variables)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.3 * ncol + 1.2, 2.9 * nrow + 0.6), squeeze=False,
+                             sharex=True, sharey=True, layout="constrained")
+    x, y = ds[rest[0]].values, ds[rest[1]].values
+    for iv, v in enumerate(variables):
+        z_all = np.moveaxis(masked(v), k, 0)
+        t_all = np.moveaxis(toppled, k, 0)
+        norm = _norm(v, z_all[~t_all], vmin, vmax)
+        im = None
+        for f in range(nrow_per * ncol):
+            ax = axes[iv * nrow_per + f // ncol, f % ncol]
+            if f >= nf:
+                ax.axis("off")
+                continue
+            im = _image(ax, x, y, z_all[f], t_all[f], _CMAPS.get(v, "viridis"), norm)
+            ax.set_title(f"{_LABELS.get(facet, facet)} = {fv[f]:.4g}", fontsize=9)
+            if f % ncol == 0:
+                ax.set_ylabel(_LABELS.get(rest[1], rest[1]))
+            if f // ncol == nrow_per - 1 or f + ncol >= nf:
+                ax.set_xlabel(_LABELS.get(rest[0], rest[0]))
+        rows = axes[iv * nrow_per:(iv + 1) * nrow_per].ravel().tolist()
+        cb = fig.colorbar(im, ax=rows, shrink=0.9)
+        cb.set_label(_LABELS.get(v, v))
+    _toppled_legend(axes[0, 0], toppled)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------
+def plot_section(ds: Any, path: str | Path | None = None, *, x: str = "theta", y: str = "theta_dot",
+                 title: str | None = None, marker_size: float = 1.2) -> Any:
+    """Crossings of a :func:`~sodacan.analysis.section.poincare_section` Dataset in the
+    plane ``(x, y)``, one colour per orbit (``psi`` and ``theta`` mod 2 pi); the legend
+    gives the initial-state components that differ between the orbits and, if computed,
+    each orbit's MEGNO."""
+    for c in (x, y):
+        if c not in _STATE_LABELS:
+            raise MapPlotError(f"coordinate {c!r}: choose a state name ({', '.join(_STATE_LABELS)})")
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8.2, 6.4))
+    n = ds.sizes["orbit"]
+    cmap = plt.get_cmap("tab10" if n <= 10 else "tab20")
+    orb = ds["orbit_index"].values
+
+    def coord(c: str) -> np.ndarray:
+        a = ds[c].values
+        return np.mod(a, 2 * np.pi) if c in ("psi", "theta") else a
+
+    X, Y = coord(x), coord(y)
+    S0 = ds.state0.values
+    names = list(_STATE_LABELS)
+    # label each orbit by the initial-state components that differ between the orbits
+    differ = [j for j in range(6) if n > 1 and np.ptp(S0[:, j]) > 1e-12 * max(1.0, float(np.max(np.abs(S0[:, j]))))]
+    differ = differ or [2]
+    for k in range(n):
+        sel = orb == k
+        lab = ", ".join(f"{_STATE_LABELS[names[j]][:-1]}(0)$={S0[k, j]:.3g}" for j in differ[:3])
+        if "megno" in ds:
+            lab += rf", $\langle Y\rangle$={float(ds.megno.values[k]):.1f}"
+        if int(ds.toppled.values[k]):
+            lab += " (toppled)"
+        ax.plot(X[sel], Y[sel], ".", ms=marker_size, color=cmap(k % cmap.N), label=lab, rasterized=True)
+    ax.set_xlabel(_STATE_LABELS[x] + (r" mod $2\pi$" if x in ("psi", "theta") else ""))
+    ax.set_ylabel(_STATE_LABELS[y] + (r" mod $2\pi$" if y in ("psi", "theta") else ""))
+    if x in ("psi", "theta"):
+        ax.set_xlim(0, 2 * np.pi)
+    a = ds.attrs
+    E = float(np.nanmean(ds.E0.values)) if n else float("nan")
+    ax.set_title(title or (rf"Poincaré section $\dot\phi = 0$ ($\phi$ at a maximum), $E \approx$ {E:.5g}, "
+                           f"m_o = {a.get('m_o', float('nan')):g}, t = {a.get('t_end', float('nan')):g}"),
+                 fontsize=10)
+    leg = ax.legend(fontsize=7, markerscale=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    leg.set_title("orbit (MEGNO ~2: regular)", prop={"size": 7})
+    fig.tight_layout()
+    if path is not None:
+        from ..plots import save_figure
+
+        save_figure(fig, path)
+    return fig

@@ -1,0 +1,262 @@
+"""Poincare sections: crossings of ``phi_dot = 0`` at maxima of ``phi``, for several orbits.
+
+The section is ``phi_dot = 0`` crossed downwards (``phi`` at a local maximum), found by the
+compiled DOP853's event detection on its 7th-order dense output (Illinois regula falsi,
+:class:`sodacan.engine.solver.Event` ``(3, 0.0, -1)``, non-terminal), so each crossing is
+as accurate as the integration.  On the section four coordinates remain
+(``psi_dot, phi, theta, theta_dot``; ``psi`` is cyclic and does not enter the equations),
+with energy fixing one of them: the points of one orbit lie in a 3-D set, and its
+projection on two chosen coordinates (default ``theta mod 2 pi, theta_dot``) shows regular
+orbits as thin closed bands and chaotic ones as scattered clouds.
+
+Initial conditions on one energy level (:func:`orbits_on_energy_level`).  **Rule:** start
+from a base state (e.g. the Fig. 3 case), spread one component (default ``phi(0)``) over
+``numpy.linspace(start, stop, n)``, keep the other components, and solve for one rate
+(default ``phi_dot(0)``) so that the total energy is ``E``.  The energy is quadratic in
+each rate, ``E(x) = a x**2 + b x + c`` (coefficients from three evaluations of
+:meth:`sodacan.Can.energy`), and of the two roots the one closer to the base state's
+value of that rate is taken (for the Fig. 3 case, ``phi_dot(0) = -0.8``: the negative
+root).  Values for which no real root exists (the potential alone exceeds ``E``) are
+skipped and reported.
+
+References
+----------
+.. [1] H. Poincare, *Les methodes nouvelles de la mecanique celeste* (1892), vol. 1, ch. 3.
+.. [2] E. Hairer, S. P. Norsett and G. Wanner, *Solving Ordinary Differential Equations I*,
+   2nd ed., Springer (1993), Sec. II.6 (dense output), II.10 (DOP853).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .._version import __version__
+from ..engine.solver import TOPPLE_EVENTS, Event, solve
+from ..model import STATE_NAMES
+
+__all__ = ["poincare_section", "orbits_on_energy_level", "solve_rate_for_energy", "read_states", "SECTION_EVENT",
+           "SectionError", "RATES"]
+
+#: the section: phi_dot = 0 crossed downwards, i.e. phi at a local maximum
+SECTION_EVENT = Event(3, 0.0, -1, False, "section")
+#: rates that can be solved for to reach an energy
+RATES = ("psi_dot", "phi_dot", "theta_dot")
+
+
+class SectionError(ValueError):
+    """Bad input to a section (one-line message)."""
+
+
+def solve_rate_for_energy(model: Any, state: Sequence[float], energy: float, rate: str = "phi_dot",
+                          prefer: float | None = None) -> np.ndarray | None:
+    """``state`` with the component ``rate`` changed so that ``model.energy`` is ``energy``.
+
+    The energy is quadratic in each rate; of the two real roots the one closer to
+    ``prefer`` (default: the state's own value of that rate) is returned.  ``None`` if
+    there is no real root.
+    """
+    if rate not in RATES:
+        raise SectionError(f"rate {rate!r}: choose one of {', '.join(RATES)}")
+    k = STATE_NAMES.index(rate)
+    y = np.array(state, dtype=float)
+    target = y[k] if prefer is None else float(prefer)
+
+    def f(x: float) -> float:
+        z = y.copy()
+        z[k] = x
+        return float(model.energy(z))
+
+    c0, fp, fm = f(0.0), f(1.0), f(-1.0)
+    a = 0.5 * (fp + fm) - c0
+    b = 0.5 * (fp - fm)
+    c = c0 - float(energy)
+    if a <= 0:
+        return None
+    disc = b * b - 4.0 * a * c
+    if disc < 0:
+        return None
+    sq = math.sqrt(disc)
+    # numerically stable pair of roots
+    q = -0.5 * (b + math.copysign(sq, b)) if b != 0 else 0.5 * sq
+    roots = [q / a, c / q] if q != 0 else [0.0, 0.0]
+    x = min(roots, key=lambda r: (abs(r - target), r))
+    y[k] = x
+    # one Newton step polishes the root against the exact energy
+    d = 2.0 * a * x + b
+    if d != 0:
+        x2 = x - (f(x) - float(energy)) / d
+        if abs(f(x2) - energy) <= abs(f(x) - energy):
+            y[k] = x2
+    return y
+
+
+def orbits_on_energy_level(model: Any, base_state: Sequence[float], energy: float, name: str = "phi",
+                           start: float = 0.05, stop: float = 0.4, n: int = 8, *,
+                           rate: str = "phi_dot") -> tuple[np.ndarray, list[float]]:
+    """Initial states on the energy level ``energy`` by the rule of the module docstring.
+
+    Returns ``(states (k, 6), skipped values of name)``; raises :class:`SectionError` if
+    no state at all reaches the energy.
+    """
+    if name not in STATE_NAMES:
+        raise SectionError(f"--vary-ic {name!r}: choose a state component ({', '.join(STATE_NAMES)})")
+    if rate not in RATES:
+        raise SectionError(f"--rate {rate!r}: choose one of {', '.join(RATES)}")
+    if name == rate:
+        raise SectionError(f"--vary-ic {name} is the rate solved for the energy; choose another one")
+    if not (isinstance(n, (int, np.integer)) and n >= 1):
+        raise SectionError(f"the number of orbits must be a positive integer, got {n!r}")
+    if not math.isfinite(energy):
+        raise SectionError(f"the energy must be finite, got {energy}")
+    base = np.array(model.check_state(base_state), dtype=float)
+    k = STATE_NAMES.index(name)
+    out, skipped = [], []
+    for v in np.linspace(start, stop, int(n)):
+        y = base.copy()
+        y[k] = v
+        z = solve_rate_for_energy(model, y, energy, rate, prefer=float(base[STATE_NAMES.index(rate)]))
+        if z is None:
+            skipped.append(float(v))
+        else:
+            out.append(z)
+    if not out:
+        raise SectionError(f"no {rate} puts any of {name}(0) in [{start:.6g}, {stop:.6g}] on the energy level "
+                           f"E = {energy:.6g} (the potential alone is higher)")
+    return np.array(out), skipped
+
+
+def read_states(path: str | Path) -> np.ndarray:
+    """Initial states from a text file: one state per line, six numbers separated by commas
+    or white space (``pi`` expressions allowed); ``#`` starts a comment."""
+    from .._parse import parse_number
+
+    p = Path(path)
+    if not p.is_file():
+        raise SectionError(f"--states {p}: no such file")
+    rows = []
+    for lineno, line in enumerate(p.read_text().splitlines(), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        parts = [s for s in line.replace(",", " ").split()]
+        if len(parts) != 6:
+            raise SectionError(f"--states {p}:{lineno}: expected 6 numbers (psi, psi_dot, phi, phi_dot, theta, "
+                               f"theta_dot), got {len(parts)}")
+        try:
+            rows.append([parse_number(s) for s in parts])
+        except ValueError as err:
+            raise SectionError(f"--states {p}:{lineno}: {err}") from None
+    if not rows:
+        raise SectionError(f"--states {p}: no states in the file")
+    return np.array(rows, dtype=float)
+
+
+def poincare_section(model: Any, states: Any, t_end: float, *, tol: float = 1e-10, megno: bool = False,
+                     interval: float = 1.0, stop_on_topple: bool = True, form: str | None = None) -> Any:
+    """Crossings of ``phi_dot = 0`` (``phi`` at a maximum) of each orbit up to ``t_end``.
+
+    Parameters
+    ----------
+    model : RollingModel
+    states : array (k, 6) or one state
+        Initial states, e.g. from :func:`orbits_on_energy_level`.
+    t_end : float
+        Horizon of every orbit.
+    tol : float
+        ``rtol = atol`` of DOP853.
+    megno : bool
+        Also compute each orbit's MEGNO ``<Y>(t_end)`` and maximal exponent
+        (:func:`~sodacan.analysis.indicators.indicator_values`, one tangent run each).
+    interval : float
+        Renormalisation interval of that tangent run.
+    stop_on_topple : bool
+        Stop an orbit when ``phi`` reaches ``pi/2``.
+    form : str, optional
+        Which equations of motion.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimension ``crossing`` (all orbits, in orbit then time order) with
+        ``orbit_index`` (index of the orbit), ``t``, the six states (``phi_dot = 0`` exactly) and
+        ``energy``; dimension ``orbit`` with ``state0(orbit, component)``, ``E0``,
+        ``n_crossings``, ``toppled``, ``t_topple``, ``energy_drift`` (max relative energy
+        error at the crossings) and, with ``megno``, ``megno`` and ``max_exponent``.
+        Attributes: the section, ``t_end``, ``rtol``, ``atol``, the parameters.
+
+    Examples
+    --------
+    >>> import sodacan
+    >>> from sodacan.analysis.section import orbits_on_energy_level, poincare_section
+    >>> c = sodacan.case("fig3")
+    >>> ics, _ = orbits_on_energy_level(c.can, c.state0, float(c.can.energy(c.state0)), n=2)
+    >>> ds = poincare_section(c.can, ics, 50.0)
+    >>> bool((ds.phi_dot == 0).all())
+    True
+    """
+    import xarray as xr
+
+    from ..engine.simulate import check_run_args
+
+    Y0 = np.atleast_2d(np.asarray(states, dtype=float))
+    if Y0.ndim != 2 or Y0.shape[1] != 6:
+        raise SectionError(f"states must have shape (k, 6), got {np.shape(states)}")
+    for y in Y0:
+        model.check_state(y)
+    check_run_args(t_end, 1.0, tol)
+    events = [SECTION_EVENT, *(TOPPLE_EVENTS if stop_on_topple else ())]
+    n_aux = len(model.aux_names)
+    rows, orbit_idx, ts = [], [], []
+    E0s, ncross, topp, t_top, drift, megs, lams = [], [], [], [], [], [], []
+    for k, y in enumerate(Y0):
+        sol = solve(model, np.concatenate([y, np.zeros(n_aux)]), 0.0, float(t_end), np.empty(0), rtol=tol, atol=tol,
+                    events=events, form=form)
+        sel = sol.event_index == 0
+        ys = sol.event_y[sel, :6]
+        rows.append(ys)
+        ts.append(sol.event_t[sel])
+        orbit_idx.append(np.full(ys.shape[0], k, dtype=np.int64))
+        E0 = float(model.energy(y))
+        E0s.append(E0)
+        ncross.append(int(sel.sum()))
+        toppled = sol.status == 1
+        topp.append(int(toppled))
+        t_top.append(float(sol.t_final) if toppled else float("nan"))
+        if ys.shape[0]:
+            E = np.asarray(model.energy(ys), dtype=float)
+            drift.append(float(np.max(np.abs(E - E0)) / abs(E0)) if E0 != 0 else float(np.max(np.abs(E - E0))))
+        else:
+            drift.append(float("nan"))
+        if megno:
+            from .indicators import indicator_values
+
+            iv = indicator_values(model, y, t_end, tol=tol, interval=interval, stop_on_topple=stop_on_topple,
+                                  form=form)
+            megs.append(iv["megno"])
+            lams.append(iv["max_exponent"])
+    W = np.concatenate(rows) if rows else np.empty((0, 6))
+    E_cross = np.asarray(model.energy(W), dtype=float) if W.shape[0] else np.empty(0)
+    data: dict[str, Any] = {
+        "orbit_index": ("crossing", np.concatenate(orbit_idx), {"long_name": "index of the orbit"}),
+        "t": ("crossing", np.concatenate(ts), {"units": "time", "long_name": "time of the crossing"}),
+        **{name: ("crossing", W[:, j]) for j, name in enumerate(STATE_NAMES)},
+        "energy": ("crossing", E_cross),
+        "state0": (("orbit", "component"), Y0),
+        "E0": ("orbit", np.array(E0s)),
+        "n_crossings": ("orbit", np.array(ncross, dtype=np.int64)),
+        "toppled": ("orbit", np.array(topp, dtype=np.int8)),
+        "t_topple": ("orbit", np.array(t_top)),
+        "energy_drift": ("orbit", np.array(drift), {"long_name": "max |E - E0|/|E0| at the crossings"}),
+    }
+    if megno:
+        data["megno"] = ("orbit", np.array(megs), {"long_name": "mean MEGNO <Y>(t_end): ~2 regular"})
+        data["max_exponent"] = ("orbit", np.array(lams), {"units": "1/time"})
+    attrs = {"model": model.name, **model.params(), "section": "phi_dot = 0, decreasing (phi at a local maximum)",
+             "t_end": float(t_end), "rtol": tol, "atol": tol, "form": form or model.forms[0],
+             "sodacan_version": __version__}
+    return xr.Dataset(data, coords={"component": ("component", list(STATE_NAMES)),
+                                    "orbit": ("orbit", np.arange(Y0.shape[0]))}, attrs=attrs)

@@ -1,0 +1,424 @@
+"""Chaos maps: resumable (SIGKILL and rerun), deterministic (serial = processes = Dask), refusing
+other settings; a real dask.distributed cluster on loopback; plot-map in 1, 2 and 3 dimensions.
+
+Grids are tiny and horizons short so that the file runs in about a minute on two cores.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sodacan
+from sodacan.analysis.sweep import Axis, SettingsMismatch, StoreBusy, SweepError, open_map, sweep
+
+FIG3 = sodacan.case("fig3")
+AXES = ["m_o=0.1:0.3:3", "phi=0.15:0.35:2"]  # 6 points
+T_END = 30.0
+
+
+def run_cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """The real command in a subprocess (for kills and clusters)."""
+    return subprocess.run([sys.executable, "-m", "sodacan", *args], check=False, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+class Result:
+    def __init__(self, code: int, out: str, err: str) -> None:
+        self.returncode, self.stdout, self.stderr = code, out, err
+
+
+@pytest.fixture
+def cli(capsys):
+    """The command in this process (fast): cli(*args) -> .returncode, .stdout, .stderr"""
+    from sodacan.cli import main
+
+    def call(*args: str) -> Result:
+        with pytest.raises(SystemExit) as exc:
+            main(list(args))
+        out, err = capsys.readouterr()
+        return Result(exc.value.code, out, err)
+
+    return call
+
+
+def assert_same_map(a, b) -> None:
+    """Bit-identical values, coordinates and settings."""
+    assert set(a.data_vars) == set(b.data_vars)
+    for v in a.data_vars:
+        x, y = a[v].values, b[v].values
+        assert x.dtype == y.dtype and x.shape == y.shape, v
+        assert np.array_equal(x.view(np.uint8), y.view(np.uint8)), f"{v} differs"
+    for c in a.coords:
+        assert np.array_equal(a[c].values, b[c].values)
+    assert a.attrs["sodacan_sweep"] == b.attrs["sodacan_sweep"]
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """The small map computed serially in memory: the values every other route must give."""
+    return sweep(FIG3.can, FIG3.state0, AXES, T_END, workers=1).dataset
+
+
+# ---- axes --------------------------------------------------------------------------------
+def test_axis_parsing():
+    a = Axis.parse("phi=pi/16:pi/8:5")
+    assert a.name == "phi" and a.kind == "state" and a.n == 5
+    assert a.values[0] == math.pi / 16 and a.values[-1] == math.pi / 8
+    assert Axis.parse("m-o=0:0.3:4").name == "m_o"
+    assert Axis.parse("m_o=0.2:0.2:1").values.tolist() == [0.2]
+    for bad in ("m_o=0:1", "x=0:1:3", "m_o=0:1:0", "m_o=0:1:two", "m_o=0:1:1", "m_o", "phi=0:q:3"):
+        with pytest.raises(ValueError):
+            Axis.parse(bad)
+
+
+def test_api_checks_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="once"):
+        sweep(FIG3.can, FIG3.state0, ["m_o=0:1:2", "m_o=0:1:2"], 10.0, workers=1)
+    with pytest.raises(ValueError, match="1 to 3"):
+        sweep(FIG3.can, FIG3.state0, ["m_o=0:1:2", "phi=0:1:2", "H=0:1:2", "R=0.1:1:2"], 10.0, workers=1)
+    with pytest.raises(ValueError, match="m_o"):
+        sweep(FIG3.can, FIG3.state0, ["m_o=-1:0.3:3"], 10.0, workers=1)
+    with pytest.raises(ValueError, match="indicator"):
+        sweep(FIG3.can, FIG3.state0, ["m_o=0:0.3:3"], 10.0, workers=1, indicators=["gali"])
+    assert not list(tmp_path.iterdir())
+
+
+def test_map_layout_and_physics(reference):
+    ds = reference
+    assert ds.max_exponent.dims == ("m_o", "phi")
+    assert ds.m_o.values.tolist() == pytest.approx([0.1, 0.2, 0.3])
+    assert ds.done.values.all()
+    for v in ("max_exponent", "megno", "megno_y", "fli", "energy_drift", "E0", "toppled", "t_topple", "steps"):
+        assert v in ds
+    settings = json.loads(ds.attrs["sodacan_sweep"])
+    assert settings["t_end"] == T_END and settings["params"]["m_o"] is None and settings["state0"]["phi"] is None
+    assert ds.attrs["param_m"] == 1.0 and ds.attrs["state0_phi"] == "varied"
+    # each point is what the single-trajectory API gives for that point
+    from sodacan.analysis.indicators import indicator_values
+
+    y0 = list(FIG3.state0)
+    y0[2] = 0.35
+    r = indicator_values(FIG3.can.replace(m_o=0.2), y0, T_END, tol=1e-10)
+    assert float(ds.max_exponent.sel(m_o=0.2, phi=0.35)) == r["max_exponent"]
+    assert float(ds.megno.sel(m_o=0.2, phi=0.35)) == r["megno"]
+    assert np.all(ds.energy_drift.values < 1e-8)
+
+
+def test_processes_and_store_give_the_serial_values(tmp_path, reference):
+    store = tmp_path / "map.zarr"
+    r = sweep(FIG3.can, FIG3.state0, AXES, T_END, workers=2, store=store)
+    assert (r.points_total, r.points_computed, r.points_reused) == (6, 6, 0)
+    assert_same_map(r.dataset, reference)
+    assert_same_map(open_map(store), reference)
+    again = sweep(FIG3.can, FIG3.state0, AXES, T_END, workers=2, store=store)
+    assert (again.points_computed, again.points_reused) == (0, 6)
+
+
+def test_dask_local_cluster_gives_the_serial_values(tmp_path, reference):
+    """A real dask.distributed LocalCluster (two worker processes) on loopback."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  host="127.0.0.1") as cluster:
+        r = sweep(FIG3.can, FIG3.state0, AXES, T_END, scheduler=cluster.scheduler_address, store=tmp_path / "d.zarr")
+    assert r.points_computed == 6 and r.workers == 2
+    assert_same_map(r.dataset, reference)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_cli_on_a_dask_scheduler_and_worker_started_by_hand(tmp_path, reference):
+    """`dask scheduler` + `dask worker tcp://...` subprocesses, as across machines, and
+    `sodacan sweep --scheduler tcp://...`."""
+    pytest.importorskip("distributed")
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    dask_cli = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    sched = subprocess.Popen([*dask_cli, "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0",
+                              "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", addr, "--nthreads", "1",
+                               "--nworkers", "2", "--no-dashboard", "--host", "127.0.0.1"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        store = tmp_path / "cli.zarr"
+        p = None
+        for _ in range(30):  # the scheduler needs a moment to listen
+            p = run_cli("sweep", "--case", "fig3", "--vary", AXES[0], "--vary", AXES[1], "--t-end", str(T_END),
+                        "--store", str(store), "--scheduler", addr, "--json", "--quiet")
+            if p.returncode == 0 or "cannot connect" not in p.stderr:
+                break
+            time.sleep(0.5)
+        assert p is not None and p.returncode == 0, p.stderr
+        summary = json.loads(p.stdout)
+        assert summary["points_computed"] == 6 and summary["scheduler"] == addr
+        assert_same_map(open_map(store), reference)
+    finally:
+        for proc in (worker, sched):
+            proc.terminate()
+        for proc in (worker, sched):
+            try:
+                proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+def _done_count(store: Path) -> int:
+    import zarr
+
+    try:
+        return int(np.asarray(zarr.open_array(str(store / "done"), mode="r")[...]).sum())
+    except Exception:  # noqa: BLE001 - not created yet
+        return -1
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the worker processes")
+def test_sigkill_mid_sweep_then_rerun_gives_the_uninterrupted_values(tmp_path):
+    """Kill the whole `sodacan sweep` (SIGKILL: no cleanup) twice while points are being
+    written, rerun the same command, and compare bit for bit with an uninterrupted run."""
+    axes = ["m_o=0.1:0.3:4", "phi=0.1:0.4:4"]  # 16 points, ~0.1-0.2 s each at t = 100
+    t_end = 100.0
+    store = tmp_path / "killed.zarr"
+    cmd = [sys.executable, "-m", "sodacan", "sweep", "--case", "fig3", "--vary", axes[0], "--vary", axes[1],
+           "--t-end", str(t_end), "--store", str(store), "--workers", "2", "--quiet", "--json"]
+    kills = 0
+    for threshold in (2, 7):
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 90
+        workers: list[int] = []
+        while time.time() < deadline and proc.poll() is None:
+            workers = _children(proc.pid) or workers
+            if _done_count(store) >= threshold:
+                break
+            time.sleep(0.01)
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+            kills += 1
+            # the pool's workers notice that the driver is gone and leave
+            for _ in range(100):
+                if not [w for w in workers if _alive(w)]:
+                    break
+                time.sleep(0.05)
+            assert not [w for w in workers if _alive(w)], "orphaned workers"
+        else:
+            proc.communicate()
+    assert kills >= 1
+    left = _done_count(store)
+    assert 0 <= left < 16
+    p = subprocess.run(cmd, check=False, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    assert s["points_total"] == 16 and s["points_reused"] == left and s["points_computed"] == 16 - left
+    assert not list(store.rglob("*.partial"))
+    reference = sweep(FIG3.can, FIG3.state0, axes, t_end, workers=1, store=tmp_path / "ref.zarr").dataset
+    assert_same_map(open_map(store), reference)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def test_rerun_with_other_settings_is_refused(tmp_path, cli):
+    store = tmp_path / "m.zarr"
+    sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2"], 5.0, workers=1, store=store)
+    with pytest.raises(SettingsMismatch, match="t_end"):
+        sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2"], 6.0, workers=1, store=store)
+    with pytest.raises(SettingsMismatch, match="axes"):
+        sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:3"], 5.0, workers=1, store=store)
+    # the base value of a varied parameter does not matter
+    r = sweep(FIG3.can.replace(m_o=0.05), FIG3.state0, ["m_o=0.1:0.3:2"], 5.0, workers=1, store=store)
+    assert r.points_reused == 2
+    base = ["sweep", "--case", "fig3", "--vary", "m_o=0.1:0.3:2", "--store", str(store), "--workers", "1", "--quiet"]
+    p = cli(*base, "--t-end", "5", "--tol", "1e-11")
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sodacan: error:") and "tol" in lines[0], p.stderr
+    p = cli(*base, "--t-end", "5", "--json")
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    assert {"points_total", "points_computed", "points_reused", "seconds"} <= set(s)
+    assert (s["points_total"], s["points_computed"], s["points_reused"]) == (2, 0, 2)
+
+
+def test_a_store_in_use_is_refused(tmp_path):
+    import fcntl
+
+    store = tmp_path / "busy.zarr"
+    sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2"], 5.0, workers=1, store=store)
+    with open(store / ".sodacan-lock", "a+") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+        with pytest.raises(StoreBusy):
+            sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2"], 5.0, workers=1, store=store)
+
+
+def test_cli_input_errors_are_one_line_exit_2(tmp_path, cli, monkeypatch):
+    monkeypatch.setenv("SODACAN_CONNECT_TIMEOUT", "1s")
+    other = tmp_path / "not-a-store.zarr"
+    other.mkdir()
+    (other / "x").write_text("")
+    cases = [
+        ["sweep", "--t-end", "5", "--store", str(tmp_path / "a.zarr")],  # no --vary
+        ["sweep", "--vary", "m_o=0:0.3:2", "--t-end", "5"],  # no --store
+        ["sweep", "--vary", "m_o=0:0.3:2", "--store", str(tmp_path / "a.zarr")],  # no --t-end
+        ["sweep", "--vary", "q=0:0.3:2", "--t-end", "5", "--store", str(tmp_path / "a.zarr")],
+        ["sweep", "--vary", "m_o=-1:0.3:2", "--t-end", "5", "--store", str(tmp_path / "a.zarr")],
+        ["sweep", "--vary", "m_o=0:0.3:2", "--t-end", "5", "--store", str(tmp_path / "a.zarr"), "--workers", "2",
+         "--scheduler", "tcp://127.0.0.1:1"],
+        ["sweep", "--vary", "m_o=0:0.3:2", "--t-end", "5", "--store", str(tmp_path / "a.nc")],
+        ["sweep", "--vary", "m_o=0:0.3:2", "--t-end", "5", "--store", str(other)],
+        ["sweep", "--vary", "m_o=0:0.3:2", "--t-end", "5", "--store", str(tmp_path / "b.zarr"), "--scheduler",
+         f"tcp://127.0.0.1:{_free_port()}"],
+        ["plot-map", str(tmp_path / "missing.zarr"), "-o", str(tmp_path / "x.png")],
+        ["plot-map", str(other), "-o", str(tmp_path / "x.png")],
+    ]
+    for args in cases:
+        p = cli(*args)
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2, (args, p.stderr)
+        assert len(lines) == 1 and lines[0].startswith("sodacan: error:"), (args, p.stderr)
+    assert not (tmp_path / "a.zarr").exists() and not (tmp_path / "b.zarr").exists()
+
+
+# ---- plot-map ------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def maps(tmp_path_factory):
+    d = tmp_path_factory.mktemp("maps")
+    out = {}
+    for name, axes in (("one", ["phi=0.1:0.5:4"]), ("two", ["m_o=0.1:0.3:3", "phi=0.1:0.5:3"]),
+                       ("three", ["m_o=0.1:0.3:2", "phi=0.1:0.5:2", "psi_dot=0.2:0.4:3"])):
+        sweep(FIG3.can, FIG3.state0, axes, 8.0, workers=1, store=d / f"{name}.zarr")
+        out[name] = d / f"{name}.zarr"
+    return out
+
+
+@pytest.mark.parametrize("name", ["one", "two", "three"])
+def test_plot_map_in_one_two_three_dimensions(cli, maps, name, tmp_path):
+    out = tmp_path / f"{name}.png"
+    p = cli("plot-map", str(maps[name]), "-o", str(out))
+    assert p.returncode == 0, p.stderr
+    from PIL import Image
+
+    with Image.open(out) as im:
+        w, h = im.size
+        assert w > 400 and h > 250
+        pixels = np.asarray(im.convert("RGB").resize((64, 64))).reshape(-1, 3)
+        assert len({tuple(p) for p in pixels}) > 20  # not blank
+
+
+def test_plot_map_options_and_errors(cli, maps, tmp_path):
+    p = cli("plot-map", str(maps["two"]), "-o", str(tmp_path / "a.svg"), "--var", "fli,megno_y",
+                "--vmin", "0", "--title", "test")
+    assert p.returncode == 0, p.stderr
+    p = cli("plot-map", str(maps["two"]), "-o", str(tmp_path / "a.pdf"), "--var", "energy_drift")
+    assert p.returncode == 0, p.stderr
+    p = cli("plot-map", str(maps["three"]), "-o", str(tmp_path / "b.png"), "--facet", "phi", "--var", "megno")
+    assert p.returncode == 0, p.stderr
+    for args in (["--var", "nonsense"], ["--facet", "m_o"], ["-o", str(tmp_path / "x.txt")], ["--vmax", "big"],
+                 ["--var", "energy_drift", "--vmin", "0"]):
+        a = ["plot-map", str(maps["two"])] + (["-o", str(tmp_path / "c.png")] if "-o" not in args else []) + args
+        p = cli(*a)
+        assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, (args, p.stderr)
+
+
+def test_partial_map_plots_and_unfinished_points_are_blank(tmp_path):
+    """A map interrupted half-way can be plotted: unfinished points are NaN."""
+    import zarr
+
+    store = tmp_path / "half.zarr"
+    sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2", "phi=0.1:0.5:2"], 5.0, workers=1, store=store)
+    done = zarr.open_array(str(store / "done"), mode="r+")
+    done[0, :] = 0
+    from sodacan.analysis.map_figures import plot_map
+
+    ds = open_map(store)
+    fig = plot_map(ds, tmp_path / "half.png")
+    assert (tmp_path / "half.png").exists() and fig is not None
+    r = sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2", "phi=0.1:0.5:2"], 5.0, workers=1, store=store)
+    assert (r.points_computed, r.points_reused) == (2, 2)
+
+
+def test_sweep_error_types():
+    assert issubclass(SettingsMismatch, SweepError) and issubclass(StoreBusy, SweepError)
+    assert os.cpu_count() is not None
+
+
+def test_a_worker_with_another_engine_refuses_and_a_failing_point_is_recorded(monkeypatch):
+    from sodacan.analysis import sweep as sw
+
+    run = {"model": "can", "t_end": 2.0, "tol": 1e-10, "interval": 1.0, "dt": 0.01, "seed": 0,
+           "stop_on_topple": True, "form": None, "engine": "sodacan_gen_can_appendix_0000000000000000"}
+    task = (0, FIG3.can.params(), tuple(FIG3.state0), run)
+    with pytest.raises(SweepError, match="same sodacan"):
+        sw.compute_point(task)
+
+    def boom(*args, **kwargs):
+        raise FloatingPointError("synthetic failure")
+
+    monkeypatch.setattr(sw, "indicator_values", boom)
+    r = sweep(FIG3.can, FIG3.state0, ["m_o=0.1:0.3:2"], 2.0, workers=1)
+    assert np.all(r.dataset.status.values == sw.FAILED) and np.all(np.isnan(r.dataset.max_exponent.values))
+    assert r.summary()["failed"] == 2
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs a pseudo-terminal")
+def test_progress_bar_on_a_terminal_shows_points_and_eta(tmp_path):
+    """tqdm on stderr when it is a terminal (points done / total, rate, ETA); --quiet silences it."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    def stderr_on_a_pty(*extra: str) -> str:
+        m, s = pty.openpty()
+        fcntl.ioctl(s, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+        p = subprocess.Popen([sys.executable, "-m", "sodacan", "sweep", "--case", "fig3", "--vary", "m_o=0.1:0.3:3",
+                              "--t-end", "5", "--workers", "1", "--store", str(tmp_path / f"p{len(extra)}.zarr"),
+                              *extra], stderr=s, stdout=subprocess.DEVNULL)
+        os.close(s)
+        buf = bytearray()
+        while True:
+            try:
+                chunk = os.read(m, 4096)
+            except OSError:
+                break
+            if not chunk:
+                break
+            buf.extend(chunk)
+        os.close(m)
+        assert p.wait(timeout=60) == 0
+        return buf.decode(errors="replace")
+
+    text = stderr_on_a_pty()
+    assert "3/3" in text and "pt/s" in text and "<" in text  # [elapsed<remaining, rate]
+    assert "3/3" not in stderr_on_a_pty("--quiet")
