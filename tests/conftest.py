@@ -16,3 +16,22 @@ def fig3():
 def fig3_run(fig3):
     """The paper's Fig. 3 case to t = 100 at the default tolerance."""
     return sodacan.simulate(fig3.can, fig3.state0, 100.0)
+
+
+class CliResult:
+    def __init__(self, code: int, out: str, err: str) -> None:
+        self.returncode, self.stdout, self.stderr = code, out, err
+
+
+@pytest.fixture
+def cli(capsys):
+    """The command line in this process (fast): ``cli(*args)`` -> ``.returncode, .stdout, .stderr``."""
+    from sodacan.cli import main
+
+    def call(*args: str) -> CliResult:
+        with pytest.raises(SystemExit) as exc:
+            main(list(args))
+        out, err = capsys.readouterr()
+        return CliResult(exc.value.code, out, err)
+
+    return call

@@ -27,25 +27,6 @@ from sodacan.analysis.section import (
 FIG3 = sodacan.case("fig3")
 
 
-class Result:
-    def __init__(self, code: int, out: str, err: str) -> None:
-        self.returncode, self.stdout, self.stderr = code, out, err
-
-
-@pytest.fixture
-def cli(capsys):
-    """The command in this process: cli(*args) -> .returncode, .stdout, .stderr"""
-    from sodacan.cli import main
-
-    def call(*args: str) -> Result:
-        with pytest.raises(SystemExit) as exc:
-            main(list(args))
-        out, err = capsys.readouterr()
-        return Result(exc.value.code, out, err)
-
-    return call
-
-
 # ---- initial conditions on one energy level -------------------------------------------------
 def test_rate_solved_for_the_energy():
     can = FIG3.can

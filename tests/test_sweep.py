@@ -33,25 +33,6 @@ def run_cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
                           timeout=timeout)
 
 
-class Result:
-    def __init__(self, code: int, out: str, err: str) -> None:
-        self.returncode, self.stdout, self.stderr = code, out, err
-
-
-@pytest.fixture
-def cli(capsys):
-    """The command in this process (fast): cli(*args) -> .returncode, .stdout, .stderr"""
-    from sodacan.cli import main
-
-    def call(*args: str) -> Result:
-        with pytest.raises(SystemExit) as exc:
-            main(list(args))
-        out, err = capsys.readouterr()
-        return Result(exc.value.code, out, err)
-
-    return call
-
-
 def assert_same_map(a, b) -> None:
     """Bit-identical values, coordinates and settings."""
     assert set(a.data_vars) == set(b.data_vars)

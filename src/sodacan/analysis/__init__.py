@@ -7,7 +7,7 @@
 * :func:`periodicity`, :func:`phi_maxima` - periods and spreads at the maxima of phi.
 * :func:`topple_census` - the no-toppling criterion tested on sampled initial conditions.
 * :func:`chaos_indicators` - MEGNO and FLI with the maximal exponent in one run;
-  :func:`sweep` - chaos maps over parameter / initial-state grids (Zarr, resumable,
+  :func:`sodacan.analysis.sweep.sweep` - chaos maps over parameter / initial-state grids (Zarr, resumable,
   local processes or Dask); :func:`poincare_section` - crossings of phi_dot = 0.
 * :mod:`sodacan.analysis.figures` - plots (matplotlib, imported lazily).
 """
@@ -24,4 +24,3 @@ from .periodicity import phi_maxima as phi_maxima
 from .toppling import topple_census as topple_census
 from .indicators import chaos_indicators as chaos_indicators
 from .section import poincare_section as poincare_section
-from .sweep import sweep as sweep
