@@ -98,3 +98,16 @@ def test_installed_entry_point_runs_and_fails_cleanly():
     assert json.loads(ok.stdout)["t_final"] == 1.0
     bad = subprocess.run([sys.executable, "-m", "sodacan", "simulate", "--t-end", "abc"], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+
+
+def test_ctrl_c_inside_compiled_code_ends_with_one_line_and_exit_130():
+    import signal
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "sodacan", "lyapunov", "--case", "fig3", "--t-end", "100000",
+                          "--quiet"], stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130
+    assert err.strip() == "sodacan: interrupted"

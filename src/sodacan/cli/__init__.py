@@ -21,6 +21,17 @@ from ._common import InputError, app, click_exc
 __all__ = ["app", "main"]
 
 
+def _interrupted(err: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is somewhere in the chain of causes of ``err``."""
+    seen = 0
+    e: BaseException | None = err
+    while e is not None and seen < 50:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        e, seen = e.__cause__ or e.__context__, seen + 1
+    return False
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning every input error into one line and exit code 2."""
     command = typer.main.get_command(app)
@@ -38,6 +49,11 @@ def main(argv: list[str] | None = None) -> None:
     except (typer.Abort, KeyboardInterrupt):
         print("sodacan: interrupted", file=sys.stderr)
         sys.exit(130)
+    except SystemError as err:  # Ctrl-C inside compiled code surfaces as a SystemError
+        if _interrupted(err):
+            print("sodacan: interrupted", file=sys.stderr)
+            sys.exit(130)
+        raise
     except typer.Exit as err:
         sys.exit(getattr(err, "exit_code", 0))
     sys.exit(rv if isinstance(rv, int) else 0)
