@@ -142,3 +142,65 @@ def _finish(out: Advance, sol: Any) -> None:
     out.status = sol.status
     if sol.status == 1:
         out.event_t = float(sol.event_t[-1])
+
+
+# ---- repeated QR re-orthonormalisation (Benettin et al. 1980), shared by lyapunov and indicators ----
+@dataclass
+class Totals:
+    """Work counts and outcome accumulated over the intervals of :func:`renormalised`."""
+
+    tol_max: float
+    steps: int = 0
+    rejected: int = 0
+    nfev: int = 0
+    relaxed: int = 0
+    relaxed_at: list[float] = field(default_factory=list)
+    status: int = 0
+    t_topple: float = float("nan")
+
+    def add(self, adv: Advance) -> None:
+        self.steps += adv.steps
+        self.rejected += adv.rejected
+        self.nfev += adv.nfev
+        self.relaxed += adv.relaxed
+        self.relaxed_at += adv.relaxed_at
+        self.tol_max = max(self.tol_max, adv.tol_max)
+
+
+def qr_positive(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``V = Q R`` with the signs fixed so that ``diag(R) > 0``; returns ``(Q, log diag R)``."""
+    Q, R = np.linalg.qr(V)
+    d = np.sign(np.diag(R))
+    d[d == 0] = 1.0
+    with np.errstate(divide="ignore"):
+        return Q * d, np.log(np.abs(np.diag(R)))
+
+
+def renormalised(model: Any, y: np.ndarray, Q: np.ndarray, t_start: float, t_r: np.ndarray, *, tol: float,
+                 h: float, totals: Totals, events: Sequence[Event] = (), form: str | None = None,
+                 t_eval_of: Any = None) -> Any:
+    """Advance the state and the tangent frame ``Q`` (6 x k) interval by interval.
+
+    For each renormalisation time ``t_r[m]`` reached, yields ``(m, adv, y, Q, log_r)``:
+    the :class:`Advance` of the interval (rows at ``t_eval_of(t_prev, t_r[m])``, default
+    none), the state and re-orthonormalised frame at ``t_r[m]`` and ``log R_ii``.  Stops
+    at the first interval that ends otherwise (toppling, failure), recording it in
+    ``totals.status`` / ``totals.t_topple``; work counts accumulate in ``totals``.
+    """
+    k = Q.shape[1]
+    t_prev = float(t_start)
+    for m, t_ren in enumerate(t_r):
+        tr = float(t_ren)
+        t_eval = np.empty(0) if t_eval_of is None else t_eval_of(t_prev, tr)
+        adv = advance(model, np.concatenate([y, Q.ravel(order="F")]), t_prev, tr, t_eval, tol=tol, h_init=h,
+                      events=events, form=form)
+        totals.add(adv)
+        if adv.status != 0:
+            totals.status = adv.status
+            totals.t_topple = adv.event_t
+            return
+        h = adv.h_last
+        y = adv.y_final[:6].copy()
+        Q, log_r = qr_positive(adv.y_final[6:].reshape(k, 6).T)
+        yield m, adv, y, Q, log_r
+        t_prev = tr

@@ -56,7 +56,7 @@ import numpy as np
 from .._version import __version__
 from ..engine.simulate import DEFAULT_TOL, check_run_args
 from ..engine.solver import STATUS_MESSAGES, TOPPLE_EVENTS
-from ._tangent import advance
+from ._tangent import Totals, renormalised
 from .lyapunov import renormalisation_times
 
 __all__ = ["chaos_indicators", "indicator_values", "megno", "fli", "initial_vector", "INDICATORS",
@@ -126,40 +126,21 @@ def _integrate(model: Any, state0: Sequence[float], t_end: float, *, tol: float,
     ts: list[np.ndarray] = [np.zeros(1)]
     us: list[np.ndarray] = [np.array([math.log(float(np.linalg.norm(Q[:, 0])))])]
     ys: list[np.ndarray] = [y0[None, :]]
-    y = y0.copy()
-    h = 0.0
     L = 0.0  # sum of log R_11 so far (the exponent's numerator)
     log_r: list[float] = []
-    steps = rejected = nfev = relaxed = 0
-    tol_max = tol
-    status = 0
-    t_topple = float("nan")
+    totals = Totals(tol_max=tol)
     t_prev = 0.0
-    for t_ren in t_r:
-        tr = float(t_ren)
-        n_sub = max(1, math.ceil((tr - t_prev) / dt * (1 - 1e-12)))
-        t_eval = t_prev + (tr - t_prev) * (np.arange(1, n_sub + 1, dtype=np.float64) / n_sub)
-        t_eval[-1] = tr
-        Y0 = np.concatenate([y, Q.ravel(order="F")])
-        adv = advance(model, Y0, t_prev, tr, t_eval, tol=tol, h_init=h, events=events, form=form)
-        steps += adv.steps
-        rejected += adv.rejected
-        nfev += adv.nfev
-        relaxed += adv.relaxed
-        tol_max = max(tol_max, adv.tol_max)
-        if adv.status != 0:
-            status = adv.status
-            t_topple = adv.event_t if adv.status == 1 else float("nan")
-            break
-        h = adv.h_last
-        y = adv.y_final[:6].copy()
-        V = adv.y_final[6:].reshape(1, 6).T
-        Q, R = np.linalg.qr(V)
-        d = np.sign(np.diag(R))
-        d[d == 0] = 1.0
-        Q = Q * d
+
+    def record_times(ta: float, tb: float) -> np.ndarray:
+        n_sub = max(1, math.ceil((tb - ta) / dt * (1 - 1e-12)))
+        t_eval = ta + (tb - ta) * (np.arange(1, n_sub + 1, dtype=np.float64) / n_sub)
+        t_eval[-1] = tb
+        return t_eval
+
+    for m, adv, _, _, lr_all in renormalised(model, y0.copy(), Q, 0.0, t_r, tol=tol, h=0.0, totals=totals,
+                                             events=events, form=form, t_eval_of=record_times):
+        lr = float(lr_all[0])  # as max_exponent, to the bit
         with np.errstate(divide="ignore"):
-            lr = float(np.log(np.abs(np.diag(R)))[0])  # as max_exponent, to the bit
             u = L + np.log(np.linalg.norm(adv.y[:, 6:], axis=1))
         u[-1] = L + lr  # the interval's end: exactly the exponent's running sum
         L += lr
@@ -167,7 +148,9 @@ def _integrate(model: Any, state0: Sequence[float], t_end: float, *, tol: float,
         ts.append(adv.t)
         us.append(u)
         ys.append(adv.y[:, :6])
-        t_prev = tr
+        t_prev = float(t_r[m])
+    status, t_topple = totals.status, totals.t_topple
+    steps, rejected, nfev, relaxed, tol_max = totals.steps, totals.rejected, totals.nfev, totals.relaxed, totals.tol_max
     t = np.concatenate(ts)
     u = np.concatenate(us)
     W = np.concatenate(ys)

@@ -38,7 +38,7 @@ import numpy as np
 from .._version import __version__
 from ..engine.simulate import DEFAULT_TOL, check_run_args
 from ..engine.solver import STATUS_MESSAGES, TOPPLE_EVENTS, solve
-from ._tangent import advance
+from ._tangent import Totals, renormalised
 
 __all__ = ["lyapunov_spectrum", "max_exponent", "renormalisation_times", "batch_uncertainty", "N_BATCHES"]
 
@@ -194,11 +194,9 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
     progress = progress or (lambda f: None)
     E0 = float(model.energy(y0))
 
-    status = 0
-    t_topple = float("nan")
     y = y0.copy()
     h = 0.0
-    steps = rejected = nfev = relaxed = 0
+    steps = rejected = nfev = 0
     if transient > 0:
         aux0 = np.zeros(len(model.aux_names))
         sol = solve(model, np.concatenate([y0, aux0]), 0.0, float(transient), np.empty(0), rtol=tol, atol=tol,
@@ -213,40 +211,21 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
     n = t_r.size
     log_r = np.empty((n, k))
     states = np.empty((n, 6))
-    relaxed_at: list[float] = []
-    tol_max = tol
+    totals = Totals(tol_max=tol, steps=steps, rejected=rejected, nfev=nfev)
     done = 0
-    t_prev = float(transient)
     next_report = 0.0
-    for m in range(n):
-        Y0 = np.concatenate([y, Q.ravel(order="F")])
-        adv = advance(model, Y0, t_prev, float(t_r[m]), np.empty(0), tol=tol, h_init=h, events=events, form=form)
-        steps += adv.steps
-        rejected += adv.rejected
-        nfev += adv.nfev
-        relaxed += adv.relaxed
-        relaxed_at += adv.relaxed_at
-        tol_max = max(tol_max, adv.tol_max)
-        if adv.status != 0:
-            status = adv.status
-            t_topple = adv.event_t
-            break
-        h = adv.h_last
-        y = adv.y_final[:6].copy()
-        V = adv.y_final[6:].reshape(k, 6).T
-        Q, R = np.linalg.qr(V)
-        d = np.sign(np.diag(R))
-        d[d == 0] = 1.0
-        Q = Q * d
-        with np.errstate(divide="ignore"):
-            log_r[m] = np.log(np.abs(np.diag(R)))
+    for m, _, y, Q, lr in renormalised(model, y, Q, float(transient), t_r, tol=tol, h=h, totals=totals,
+                                       events=events, form=form):
+        log_r[m] = lr
         states[m] = y
         done = m + 1
-        t_prev = float(t_r[m])
-        frac = (t_prev - transient) / (t_end - transient)
+        frac = (float(t_r[m]) - transient) / (t_end - transient)
         if frac >= next_report:
             progress(frac)
             next_report = frac + 0.005
+    status, t_topple = totals.status, totals.t_topple
+    steps, rejected, nfev, relaxed = totals.steps, totals.rejected, totals.nfev, totals.relaxed
+    relaxed_at, tol_max = totals.relaxed_at, totals.tol_max
     if done == 0:
         raise RuntimeError(f"no renormalisation interval completed: {STATUS_MESSAGES[status]}")
     t_r, log_r, states = t_r[:done], log_r[:done], states[:done]
