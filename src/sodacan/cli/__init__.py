@@ -54,6 +54,9 @@ def main(argv: list[str] | None = None) -> None:
             print("sodacan: interrupted", file=sys.stderr)
             sys.exit(130)
         raise
-    except typer.Exit as err:
+    except typer.Exit as err:  # typer turns Ctrl-C in Python code into Exit(130)
+        if _interrupted(err):
+            print("sodacan: interrupted", file=sys.stderr)
+            sys.exit(130)
         sys.exit(getattr(err, "exit_code", 0))
     sys.exit(rv if isinstance(rv, int) else 0)
