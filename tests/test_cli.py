@@ -104,6 +104,11 @@ def test_ctrl_c_inside_compiled_code_ends_with_one_line_and_exit_130():
     import signal
     import time
 
+    import sodacan
+    from sodacan.analysis import max_exponent
+
+    c = sodacan.case("fig3")
+    max_exponent(c.can, c.state0, 1.0)  # make sure the compiled tangent engine is cached
     p = subprocess.Popen([sys.executable, "-m", "sodacan", "lyapunov", "--case", "fig3", "--t-end", "100000",
                           "--quiet"], stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
