@@ -59,6 +59,8 @@ def test_energy_above_E_star_warns(capsys):
 @pytest.mark.parametrize("args,needle", [
     (["--state0", "1,2,3"], "6 comma-separated"),
     (["--state0", "0,0,x,0,0,0"], "cannot parse"),
+    (["--state0", "0,0.3,0,-0.8,pi,0"], "tilt phi(0)"),
+    (["--state0", "0,0.3,-pi/8,0.8,pi,0"], "tilt phi(0)"),
     (["--state0", "0,0,1e999,0,0,0"], "not finite"),
     (["--state0", "0,0,__import__('os').system('true'),0,0,0"], "cannot parse"),
     (["--m", "-1"], "m must be positive"),

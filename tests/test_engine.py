@@ -239,3 +239,12 @@ def test_derived_form_integrates_like_the_appendix_form(fig3):
     d = sodacan.simulate(fig3.can, fig3.state0, 8.0, form="derived")
     assert d.attrs["form"] == "derived" and d.attrs["energy_drift"] < 1e-10
     assert float(np.abs(a.phi - d.phi).max()) < 1e-8
+
+
+def test_a_singular_initial_state_fails_at_once_instead_of_hanging():
+    # phi = 0 (upright): M is singular, the vector field is not finite; the compiled
+    # integrator must report it (status -4), not loop on NaN step sizes
+    can = sodacan.Can(m_o=0.3)
+    y0 = np.array([0, 0.3, 0.0, -0.8, math.pi, 0, 0, 0])
+    sol = solve(can, y0, 0.0, 1.0, np.array([0.0, 1.0]), rtol=1e-12, atol=1e-12)
+    assert sol.status == -4 and not sol.success and "not finite" in sol.message

@@ -171,3 +171,23 @@ def test_contact_point_lies_on_the_table_and_below_the_rim():
     by = can.H * np.sin(phi) * np.sin(psi)
     assert np.allclose(np.hypot(k["x_P"] - bx, k["y_P"] - by) ** 2 + (k["z_G"] - can.H * np.cos(phi)) ** 2,
                        can.R**2, rtol=1e-12)
+
+
+@pytest.mark.parametrize("phi", [0.0, -0.3, math.pi / 2, 2.0])
+def test_initial_tilt_outside_zero_to_half_pi_is_refused(phi):
+    with pytest.raises(ValueError, match="tilt phi"):
+        sodacan.Can().check_state([0, 0.3, phi, 0, 0, 0])
+
+
+def test_a_negative_tilt_is_the_same_body_orientation_as_the_suggested_one():
+    # (psi, -phi, theta) and (psi + pi, phi, theta + pi): the same body frame, but the model's
+    # contact point -R e_x2 is the lowest rim point only for phi > 0
+    from sodacan.model import geometry as geo
+
+    psi, phi, theta = 0.4, 0.3, 1.1
+    a = geo.frames(psi, -phi, theta, np)
+    b = geo.frames(psi + math.pi, phi, theta + math.pi, np)
+    for e in ("e_z2", "e_x3", "e_y3"):
+        assert np.allclose(a[e], b[e], atol=1e-15)
+    z_contact = lambda fr: geo.r_GP(1.0, 0.0, fr)[2]  # noqa: E731
+    assert z_contact(a) > 0 > z_contact(b)

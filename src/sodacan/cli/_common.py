@@ -68,6 +68,7 @@ def resolve_model(case: str | None, m: str | None, R: str | None, H: str | None,
         for w in caught:
             print(f"sodacan: warning: {w.message}", file=sys.stderr)
         y0 = parse_state(state0) if state0 is not None else base.state0
+        can.check_state(y0)
         horizon = base.t_end
         if t_end is not None:
             try:

@@ -146,7 +146,8 @@ def integrate__SUF__(y0, t0, t1, t_eval, p, rtol, atol, h_init, max_steps,
     """Integrate from t0 to t1, filling the states at t_eval (sorted, from t0).
 
     Returns (n_filled, Y, status, t, y, h_abs, stats, ev_t, ev_k, ev_y, n_ev).
-    status: 0 reached t1; 1 terminal event; -1 step size too small; -2 max_steps.
+    status: 0 reached t1; 1 terminal event; -1 step size too small; -2 max_steps;
+    -4 the vector field is not finite at the initial state.
     stats: [accepted, rejected, nfev, smallest |h|, largest |h|].
     """
     n = y0.size
@@ -172,11 +173,18 @@ def integrate__SUF__(y0, t0, t1, t_eval, p, rtol, atol, h_init, max_steps,
     f = np.empty(n)
     __F__(t, y, p, f)
     nfev = 1
+    stats[0] = 0.0
+    for i in range(n):
+        if not math.isfinite(f[i]):  # singular state: no step can help
+            stats[2] = nfev
+            return 0, Y, -4, t, y, 0.0, stats, ev_t[:0], ev_k[:0], ev_y[:0], 0
     if h_init > 0.0:
         h_abs = h_init
     else:
         h_abs = _initial_step__SUF__(t0, y, f, t1, direction, p, rtol, atol)
         nfev += 1
+    if not (h_abs > 0.0 and h_abs < np.inf):  # NaN/inf from the initial-step heuristic
+        h_abs = 1e-6 * max(1.0, abs(t1 - t0))
     k_out = 0
     while k_out < n_out and (t_eval[k_out] - t0) * direction <= 0.0:
         Y[k_out] = y0
@@ -231,6 +239,8 @@ def integrate__SUF__(y0, t0, t1, t_eval, p, rtol, atol, h_init, max_steps,
                 err = 0.0
             else:
                 err = h_abs * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            if not (err < np.inf):  # NaN or inf (a non-finite stage): shrink the step
+                err = np.inf
             if err < 1.0:
                 if err == 0.0:
                     factor = _MAX_FACTOR

@@ -74,6 +74,8 @@ def simulate(model: Any, state0: Sequence[float], t_end: float, *, dt: float = 0
 
         sol = solve_scipy(model, y_full, 0.0, float(t_end), t_eval, rtol=tol, atol=tol, events=events)
         engine_name = "scipy.integrate.solve_ivp DOP853 (numpy right-hand side)"
+    if sol.status == -4:
+        raise ValueError(f"cannot integrate from this state: {sol.message}")
     return to_dataset(model, sol, tol=tol, engine=engine_name, form=form or model.forms[0], state0=y0)
 
 

@@ -13,7 +13,8 @@ from .codegen import load_engine_module
 __all__ = ["Event", "Solution", "solve", "TOPPLE_EVENTS", "time_grid", "engine_for"]
 
 STATUS_MESSAGES = {0: "reached t_end", 1: "stopped at a terminal event",
-                   -1: "step size became too small", -2: "too many steps (max_steps)"}
+                   -1: "step size became too small", -2: "too many steps (max_steps)",
+                   -4: "the vector field is not finite at the initial state (singular state)"}
 
 
 @dataclass(frozen=True)

@@ -133,6 +133,22 @@ class Can(RollingModel):
         return SymbolicSystem(q=q, qd=qd, params=params, M=M, f=f, energy=energy,
                               aux_rates=(v_G[0], v_G[1]))
 
+    def check_state(self, state0: Any) -> np.ndarray:
+        """Six finite numbers with the tilt ``0 < phi < pi/2``.
+
+        ``phi = 0`` (upright) is the singularity of the Euler angles (psi and theta turn
+        about the same axis).  For ``phi < 0`` the formulas would put the contact at the
+        *highest* point of the rim: the same configuration is ``(psi + pi, -phi, theta + pi)``
+        with ``phi_dot`` reversed.  ``phi >= pi/2`` has the wall on the table (toppled).
+        """
+        y = super().check_state(state0)
+        if not 0.0 < y[2] < math.pi / 2:
+            hint = ("the upright can is the singularity of the Euler angles; use a small tilt" if y[2] == 0 else
+                    "a negative tilt is the configuration (psi + pi, -phi, theta + pi) with phi_dot reversed"
+                    if y[2] < 0 else "the wall lies on the table (toppled)")
+            raise ValueError(f"the tilt phi(0) must be in (0, pi/2), got {y[2]:.6g}: {hint}")
+        return y
+
     # -- numpy physics ---------------------------------------------------------------------
     def accelerations(self, state: Any, form: str | None = None) -> np.ndarray:
         """``(psi_ddot, phi_ddot, theta_ddot)`` at one state.
