@@ -24,7 +24,6 @@ def scipy_variational(can, y0, t_end, tol):
     import sympy as sp
     from scipy.integrate import solve_ivp
 
-    from sodacan.engine.oracle import numpy_rhs
 
     sym = can.symbolic()
     q, qd = sym.q, sym.qd

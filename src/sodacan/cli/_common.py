@@ -11,9 +11,9 @@ from typing import Annotated, Any, Optional
 import typer
 
 try:  # typer >= 0.20 vendors click
-    from typer._click import exceptions as click_exc
+    from typer._click import exceptions as click_exc  # noqa: F401  (used by cli/__init__)
 except ImportError:  # pragma: no cover
-    from click import exceptions as click_exc
+    from click import exceptions as click_exc  # noqa: F401
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   pretty_exceptions_enable=False,

@@ -55,8 +55,6 @@ def simulate(model: Any, state0: Sequence[float], t_end: float, *, dt: float = 0
         ``toppled`` (0/1), ``t_topple``, ``t_final``, ``status``, ``steps``, ``rejected``,
         ``nfev``, ``h_min``, ``h_max``, ``phi_star``, ``E_star``, ``E0``.
     """
-    import xarray as xr
-
     y0 = model.check_state(state0)
     check_run_args(t_end, dt, tol)
     if engine not in ENGINES:
