@@ -40,7 +40,7 @@ from typing import Any
 
 from .._io import atomic_write
 
-__all__ = ["cache_dir", "load_engine_module", "generate_source"]
+__all__ = ["cache_dir", "load_engine_module", "generate_source", "integrators_source"]
 
 _TEMPLATE = Path(__file__).with_name("_dop853_template.py")
 _LOADED: dict[str, ModuleType] = {}
@@ -94,7 +94,7 @@ def _load(model: Any, form: str) -> ModuleType:
     path = directory / f"{modname}.py"
     if not path.exists():
         directory.mkdir(parents=True, exist_ok=True)
-        source = generate_source(model.symbolic(form), len(model.aux_names), model.q_names)
+        source = model.engine_source(form)
         with atomic_write(path, suffix=".tmp") as tmp:  # concurrent workers never see half a file
             tmp.write_text(source)
     spec = importlib.util.spec_from_file_location(modname, path)
@@ -423,10 +423,17 @@ def generate_source(system: Any, n_aux: int, q_names: tuple[str, ...]) -> str:
             "def energy(y, p):",
             *header, *_emit(sp, [prep(system.energy)], ["E"]),
             "    return E", ""]
+    out.append(integrators_source())
+    return "\n".join(out)
+
+
+def integrators_source() -> str:
+    """The DOP853 integrator of :mod:`._dop853_template` instantiated for ``rhs_state``,
+    ``rhs_tangent`` and ``rhs_direction`` (``integrate_state``, ``integrate_tangent``,
+    ``integrate_direction``): the tail of every generated engine module."""
     template = _TEMPLATE.read_text()
     common, per_system = template.split("# ---- per-system ----")
-    common = common.split("# ---- common ----")[1]
-    out.append(common)
+    out = [common.split("# ---- common ----")[1]]
     for fname, suf in (("rhs_state", "_state"), ("rhs_tangent", "_tangent"), ("rhs_direction", "_direction")):
         out.append(per_system.replace("__F__", fname).replace("__SUF__", suf))
     return "\n".join(out)

@@ -26,8 +26,7 @@ def numpy_rhs(model: Any) -> Any:
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
         out = np.empty(n + n_aux)
-        out[0:n:2] = y[1:n:2]
-        out[1:n:2] = model.accelerations(y[:n])
+        out[:n] = model.state_rates(y[:n])
         if n_aux:
             out[n:] = model.aux_rates(y[:n])
         return out

@@ -256,6 +256,17 @@ def _to_quad(hy: Any, y: Any) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=np.float64).astype(hy.real128))
 
 
+def check_quad_model(model: Any) -> None:
+    """``ValueError`` unless the model's equations are ``M(q) q_ddot = f`` in the interleaved
+    layout (a :class:`~sodacan.model.base.SymbolicSystem`), the form the Taylor integrator is
+    built from; the bicycle's nonholonomic equations are not (yet)."""
+    from ..model.base import SymbolicSystem
+
+    if not isinstance(model.symbolic(), SymbolicSystem):
+        raise ValueError(f"precision='quad' is not available for the {model.name} model (its equations are not "
+                         "M(q) q_ddot = f); use precision='double'")
+
+
 def solve_quad(model: Any, y0: Any, t0: float, t_end: float, t_eval: np.ndarray, *, system: str = "state",
                tol: float = QUAD_TOL, events: Sequence[Event] = (), form: str | None = None,
                max_steps: int = 50_000_000) -> QuadSolution:
@@ -267,6 +278,7 @@ def solve_quad(model: Any, y0: Any, t0: float, t_end: float, t_eval: np.ndarray,
     output, plus the event state when a terminal event stops the run (as
     :func:`~sodacan.engine.solver.solve`).
     """
+    check_quad_model(model)
     hy = heyoka()
     R = hy.real128
     N = model.n_state
@@ -366,6 +378,7 @@ def simulate_quad(model: Any, state0: Sequence[float], t_end: float, *, dt: floa
     from .simulate import IntegrationError, check_run_args, to_dataset
     from .solver import time_grid
 
+    check_quad_model(model)
     y0 = model.check_state(state0)
     check_run_args(t_end, dt, 1e-12)
     if not (isinstance(tol, (int, float)) and QUAD_TOL <= tol <= QUAD_TOL_MAX):

@@ -92,7 +92,8 @@ def simulate(model: Any, state0: Sequence[float], t_end: float, *, dt: float = 0
         rebuilds the model), the parameters, ``rtol, atol, engine, form, sodacan_version,
         energy_drift`` (``max |E - E0| / |E0|``), ``toppled`` (0/1: a terminal event ended the
         run), ``t_topple``, ``t_final``, ``status``, ``steps``, ``rejected``, ``nfev``,
-        ``h_min``, ``h_max``, ``E0`` and, for models with a toppling threshold,
+        ``h_min``, ``h_max``, ``E0``, the model's :meth:`~sodacan.model.base.Model.diagnostics`
+        (the bicycle's ``constraint_violation``) and, for models with a toppling threshold,
         ``phi_star``, ``E_star``.
 
         With ``precision="quad"`` the same variables (states rounded to float64) plus
@@ -170,6 +171,7 @@ def to_dataset(model: Any, sol: Solution, *, tol: float, engine: str, form: str,
                              "t_final": float(sol.t[-1]), "status": sol.status, "message": sol.message,
                              "steps": sol.steps, "rejected": sol.rejected, "nfev": sol.nfev,
                              "h_min": sol.h_min, "h_max": sol.h_max, "state0": np.asarray(state0, float)}
+    attrs.update(model.diagnostics(states))
     threshold = model.topple_threshold()
     if threshold is not None:
         attrs["phi_star"], attrs["E_star"] = threshold

@@ -19,7 +19,14 @@ the package knows about it comes through :class:`Model`:
 ``kinematics``              derived positions for results and pictures
 ``symbolic(form)``          SymPy ``M(q) q_ddot = f(q, q_dot)``: the compiled engine's source
 ``structure()``             what the symbolic equations depend on besides parameter values
+``engine_source(form)``     the compiled engine module's source (default: from ``symbolic``)
+``state_rates(y)``          the vector field in numpy (the scipy oracle's)
+``diagnostics(states)``     further checks recorded in results (the bicycle's constraint)
 =========================  ==============================================================
+
+The default state layout is interleaved, ``[q_0, q_0_dot, q_1, q_1_dot, ...]``; a model with
+more coordinates than speeds (the nonholonomic bicycle: 8 coordinates, 3 independent speeds)
+sets ``state_names`` and ``rate_names`` itself and writes its own :meth:`Model.engine_source`.
 
 A new body or table is one module in ``sodacan/model`` subclassing :class:`Model` and
 registered with :func:`register_model`; nothing in the engine or the analysis changes.
@@ -39,7 +46,7 @@ from typing import Any, ClassVar, Hashable, Sequence
 import numpy as np
 
 __all__ = ["Model", "RollingModel", "SymbolicSystem", "Event", "MODELS", "register_model", "model_from_spec",
-           "model_from_attrs", "PointMass", "check_point_masses"]
+           "model_from_attrs", "PointMass", "check_point_masses", "replace_point_masses"]
 
 
 @dataclass(frozen=True)
@@ -149,8 +156,8 @@ class Model(ABC):
 
     @property
     def n_state(self) -> int:
-        """Length of the state vector, ``2 dof``."""
-        return 2 * self.dof
+        """Length of the state vector (``2 dof`` for the interleaved layout)."""
+        return len(self.state_names)
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -159,7 +166,7 @@ class Model(ABC):
 
     @property
     def rate_names(self) -> tuple[str, ...]:
-        """The rates ``q_i_dot``."""
+        """The speeds in the state (default: the rates ``q_i_dot``)."""
         return self.state_names[1::2]
 
     @property
@@ -197,6 +204,24 @@ class Model(ABC):
         """A copy with some parameters changed (validated again)."""
         return dataclasses.replace(self, **changes)  # type: ignore[type-var]
 
+    # -- initial conditions ---------------------------------------------------------------
+    def initial_names(self) -> tuple[str, ...]:
+        """Names of the initial conditions a sweep or the CLI may set (default: the state
+        components; the bicycle's are its forward speed, lean and steer, see
+        :meth:`with_initial`)."""
+        return self.state_names
+
+    def with_initial(self, state: Any, changes: dict[str, float]) -> np.ndarray:
+        """``state`` with some initial conditions (:meth:`initial_names`) changed; by default
+        the components of those names are set.  ``ValueError`` naming the choices for an
+        unknown name."""
+        y = np.array(state, dtype=np.float64)
+        for name, value in changes.items():
+            if name not in self.state_names:
+                raise ValueError(f"unknown initial condition {name!r}; choose one of {', '.join(self.initial_names())}")
+            y[self.state_names.index(name)] = value
+        return y
+
     def spec(self) -> dict[str, Any]:
         """JSON-able description: ``{"model": name, **constructor arguments}``."""
         out: dict[str, Any] = {"model": self.name}
@@ -231,6 +256,30 @@ class Model(ABC):
     @abstractmethod
     def accelerations(self, state: Any, form: str | None = None) -> np.ndarray:
         """``q_ddot`` at one state (numpy)."""
+
+    def state_rates(self, state: np.ndarray, form: str | None = None) -> np.ndarray:
+        """``d state / dt`` at one state, in numpy (the scipy oracle's right-hand side; the
+        default is the interleaved layout: ``q_dot`` from the state, ``q_ddot`` from
+        :meth:`accelerations`)."""
+        y = np.asarray(state, dtype=float)
+        out = np.empty(self.n_state)
+        out[0::2] = y[1::2]
+        out[1::2] = self.accelerations(y, form)
+        return out
+
+    def engine_source(self, form: str) -> str:
+        """Python source of the compiled engine module (numba) of this model's structure: by
+        default generated from :meth:`symbolic` by :func:`sodacan.engine.codegen.generate_source`.
+        A model whose equations are not ``M(q) q_ddot = f`` in the interleaved layout (the
+        bicycle's nonholonomic equations) writes its own module with the same functions."""
+        from ..engine.codegen import generate_source
+
+        return generate_source(self.symbolic(form), len(self.aux_names), self.q_names)
+
+    def diagnostics(self, states: np.ndarray) -> dict[str, float]:
+        """Checks of a run recorded among its attributes besides the energy drift (e.g. the
+        bicycle's largest holonomic-constraint violation); none by default."""
+        return {}
 
     @abstractmethod
     def energy(self, state: Any) -> Any:
@@ -311,6 +360,29 @@ def check_point_masses(masses: Any, owner: str) -> tuple[PointMass, ...]:
             raise ValueError(f"{owner}: mass{k} must be non-negative, got {values[0]}")
         out.append(values)
     return tuple(out)
+
+
+def replace_point_masses(model: Any, changes: dict[str, Any]) -> Any:
+    """``dataclasses.replace`` of a model with point masses (a ``masses`` field of ``(mass, x,
+    y, z)`` entries), taking the names of its ``param_names``: ``mass2.z``, ``mass1`` (the
+    mass itself), and its fields.  ``ValueError`` naming the choices for an unknown name."""
+    owner = type(model).__name__
+    masses = [list(e) for e in model.masses]
+    direct = {}
+    for key, value in changes.items():
+        if key.startswith("mass") and key != "masses":
+            k, _, coord = key[4:].partition(".")
+            if not k.isdigit() or not 1 <= int(k) <= len(masses) or coord not in ("", "m", "x", "y", "z"):
+                raise ValueError(f"{owner}: no parameter {key!r}; choose one of {', '.join(model.param_names())}")
+            masses[int(k) - 1]["mxyz".index(coord or "m")] = value
+        else:
+            direct[key] = value
+    if "masses" not in direct:
+        direct["masses"] = tuple(tuple(e) for e in masses)
+    unknown = set(direct) - {f.name for f in dataclasses.fields(model) if f.init}
+    if unknown:
+        raise ValueError(f"{owner}: no parameter {sorted(unknown)[0]!r}; choose one of {', '.join(model.param_names())}")
+    return dataclasses.replace(model, **direct)
 
 
 def _jsonable(v: Any) -> Any:

@@ -37,7 +37,7 @@ import numpy as np
 
 from . import geometry as geo
 from .appendix import appendix_Q_S
-from .base import Event, Model, PointMass, SymbolicSystem, check_point_masses, register_model
+from .base import Event, Model, PointMass, SymbolicSystem, check_point_masses, register_model, replace_point_masses
 from .threshold import lowest_pass
 
 __all__ = ["Can", "STATE_NAMES", "TABLES", "PointMass"]
@@ -162,24 +162,7 @@ class Can(Model):
     def replace(self, **changes: Any) -> "Can":
         """A copy with some parameters changed (validated again); names as :meth:`param_names`
         (``mass2.z``, ``mass1`` for the mass itself) or the fields ``masses``, ``table``."""
-        masses = [list(e) for e in self.masses]
-        direct = {}
-        for key, value in changes.items():
-            if key.startswith("mass") and key != "masses":
-                k, _, coord = key[4:].partition(".")
-                if not k.isdigit() or not 1 <= int(k) <= len(masses) or coord not in ("", "m", "x", "y", "z"):
-                    raise ValueError(f"Can: no parameter {key!r}; choose one of {', '.join(self.param_names())}")
-                masses[int(k) - 1]["mxyz".index(coord or "m")] = value
-            else:
-                direct[key] = value
-        if "masses" not in direct:
-            direct["masses"] = tuple(tuple(e) for e in masses)
-        unknown = set(direct) - {f.name for f in self.__dataclass_fields__.values()}
-        if unknown:
-            raise ValueError(f"Can: no parameter {sorted(unknown)[0]!r}; choose one of {', '.join(self.param_names())}")
-        import dataclasses
-
-        return dataclasses.replace(self, **direct)
+        return replace_point_masses(self, changes)
 
     def events(self, stop: bool = True) -> tuple[Event, ...]:
         """Toppling: ``phi`` reaches ``+-pi/2``, the wall lies on the table (which the

@@ -72,15 +72,12 @@ def point_tasks(model: Any, state0: Sequence[float], axes: Sequence[Axis], run: 
     total = int(np.prod(shape))
     for flat in (range(total) if indices is None else indices):
         multi = np.unravel_index(int(flat), shape)
-        changes = {}
-        y = list(base_state)
+        changes, initial = {}, {}
         for a, kind, g, i in zip(axes, kinds, grids, multi):
-            v = float(g[i])
-            if kind == "parameter":
-                changes[a.name] = v
-            else:
-                y[model.state_names.index(a.name)] = v
+            (changes if kind == "parameter" else initial)[a.name] = float(g[i])
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            spec = model.replace(**changes).spec() if changes else model.spec()
-        yield int(flat), spec, tuple(y), run
+            point_model = model.replace(**changes) if changes else model
+            spec = point_model.spec()
+        y = tuple(float(x) for x in point_model.with_initial(base_state, initial)) if initial else base_state
+        yield int(flat), spec, y, run

@@ -90,14 +90,15 @@ def as_axis(a: Any) -> Axis:
 
 
 def axis_kind(model: Any, name: str) -> str:
-    """``"parameter"`` (one of ``model.sweep_params()``) or ``"state"`` (one of
-    ``model.state_names``); ``ValueError`` naming the choices otherwise."""
+    """``"parameter"`` (one of ``model.sweep_params()``) or ``"state"`` (an initial condition,
+    one of ``model.initial_names()``: the state components, or the bicycle's speed, lean and
+    steer); ``ValueError`` naming the choices otherwise."""
     if name in model.sweep_params():
         return "parameter"
-    if name in model.state_names:
+    if name in model.initial_names():
         return "state"
     raise ValueError(f"cannot vary {name!r}: choose a parameter ({', '.join(model.sweep_params())}) "
-                     f"or a state component ({', '.join(model.state_names)})")
+                     f"or an initial condition ({', '.join(model.initial_names())})")
 
 
 def variables(indicators: Sequence[str], *, early_stop: bool = False) -> list[str]:

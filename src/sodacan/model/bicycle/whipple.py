@@ -20,47 +20,24 @@ and front-wheel rates) follow from the no-slip constraints; the pitch follows fr
 front contact's holonomic constraint and is integrated only to be checked against it.
 See :mod:`.derivation` for the equations.
 
-Why this is not (yet) a :class:`sodacan.model.Model`
----------------------------------------------------
-The model interface assumes ``state = [q_0, q_0_dot, q_1, q_1_dot, ...]``: as many speeds
-as coordinates, each the time derivative of its coordinate, and ``M(q) q_ddot = f`` as the
-compiled engine's source (``engine/codegen.py`` writes ``dy[2i] = y[2i+1]``).  The
-bicycle has 8 coordinates but 3 degrees of freedom of motion (nonholonomic), and one
-coordinate (pitch) tied to the others by a holonomic constraint.  Proposal for the next
-step of issue 14, growing the interface without changing what the can and Henon-Heiles
-give:
+Behind the model interface
+--------------------------
+The bicycle is a :class:`sodacan.model.Model` with its own state layout: the interface's
+default ``[q_0, q_0_dot, ...]`` assumes as many speeds as coordinates, while the bicycle has
+8 coordinates and 3 independent speeds (``rate_names``).  It therefore writes its own
+compiled engine (:meth:`Bicycle.engine_source`, :mod:`.compiled`: Kane's reduced equations
+with the dependent speeds from a numerical 5 x 5 solve, derivatives for the variational
+equations by complex step) and its own numpy vector field (:meth:`Bicycle.state_rates`, the
+scipy oracle's).  The pitch is integrated as a coordinate; its rate comes from the front
+contact's vertical velocity constraint, the time derivative of the holonomic constraint,
+so the constraint's residual is a first integral of the integrated equations: it stays at
+the integrator's error level and every run reports its largest value
+(:meth:`Bicycle.diagnostics`, the result's ``constraint_violation`` attribute).
 
-- **Shape state and quadratures.**  Nothing depends on ``x, y, yaw`` or the wheel angles,
-  so the dynamics lives on the 5-dimensional shape state ``[roll, steer, roll_rate,
-  steer_rate, rear_wheel_rate]``, with the pitch a function of ``(roll, steer)``.  The
-  ignorable coordinates are quadratures, exactly what ``aux_names`` / ``aux_rates``
-  already are for the can's ``x_G, y_G``: ``aux_names = (x, y, yaw, rear_wheel,
-  front_wheel)``.  The pitch is either solved in the generated code (Newton from the last
-  value: two iterations) or carried as a sixth state with its rate from the constraints,
-  its constraint residual then reported like the energy drift.
-- **Coordinates and speeds.**  ``q_names`` (coordinates in the state) and ``u_names``
-  (speeds in the state, here one more than coordinates), ``state = [q..., u...]``; a
-  ``layout`` property ("interleaved", the default, for the old models; "q_then_u") so no
-  index in the engine, the analyses or the sweep is hard-coded; ``SymbolicSystem`` gains
-  ``u`` and ``kinematics`` (``q_dot = K(q, u)``; default ``q_dot = u``) and states the
-  equations in the speeds, ``M(q) u_dot = f(q, u)``.
-- **The dependent block.**  For the bicycle ``M = C^T M_full C`` and ``f = C^T (F - M_full
-  p)`` (:meth:`Bicycle.reduced_equations`; in SymPy with ``C_d, p_d`` as symbols:
-  :func:`~.derivation.reduced_equations`), with ``C`` and ``p`` from the 5 x 5 linear solve
-  ``A_d [C_d | p_d] = [-A_i | b]`` emitted in the generated code (Gauss-Jordan, as for
-  ``M^-1`` beyond 3 x 3) rather than a symbolic inverse (the entries of ``A_d`` have
-  ~600 operations each).  The exact Jacobian the engine needs for the variational
-  equations follows by differentiating through the solve, ``d(A^-1 r) = A^-1 (dr - dA
-  A^-1 r)``, with ``dA, dr`` from SymPy.
-- **Analyses.**  Tangent dynamics on the shape state: energy is conserved, the motion is
-  reversible (``t -> -t, u -> -u``) but not Hamiltonian, so the spectrum need not come in
-  ``+-`` pairs (reversibility pairs the exponents of a motion with those of its reversed
-  motion, not of itself).  ``bounded_rows``: roll and steer (angles) and the rates
-  (bounded by the energy); the fall event (``events``) is the bicycle's toppling.
-
-Until then :class:`Bicycle` offers the same names (``param_names``, ``params``, ``spec``,
-``check_state``, ``energy``, ``events``, ``kinematics``) and numerical equations through
-lambdified SymPy (a t = 10 run in under a second: fine for checks, not for maps).
+The motion is reversible (``t -> -t`` with all speeds reversed) and conserves energy but
+is not Hamiltonian: the equations do not preserve phase volume, so the Lyapunov spectrum
+need not come in ``+-`` pairs, and upright running can be asymptotically stable (the
+bicycle's self-stability) without any dissipation.
 
 References
 ----------
@@ -81,7 +58,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..base import Event, PointMass, _jsonable, check_point_masses
+from ..base import Event, Model, PointMass, check_point_masses, register_model, replace_point_masses
 from .derivation import BASE_PARAMS, INDEPENDENT, Q_NAMES, U_NAMES, whipple_equations
 
 __all__ = ["BENCHMARK", "STATE_NAMES", "Bicycle"]
@@ -103,8 +80,9 @@ _POSITIVE = ("w", "g", "r_R", "r_F", "m_R", "m_B", "m_H", "m_F", "I_Rxx", "I_Ryy
              "I_Bxx", "I_Byy", "I_Bzz", "I_Hxx", "I_Hyy", "I_Hzz")
 
 
+@register_model
 @dataclass(frozen=True)
-class Bicycle:
+class Bicycle(Model):
     """The Whipple bicycle: rear wheel, rear frame with a rigid rider, front fork with
     handlebar, front wheel; knife-edge wheels rolling without slip on a level table; no
     friction and no rider control.
@@ -171,7 +149,12 @@ class Bicycle:
     name: ClassVar[str] = "bicycle"
     q_names: ClassVar[tuple[str, ...]] = Q_NAMES
     u_names: ClassVar[tuple[str, ...]] = INDEPENDENT
-    state_names: ClassVar[tuple[str, ...]] = STATE_NAMES
+    state_names: ClassVar[tuple[str, ...]] = STATE_NAMES  # type: ignore[assignment]
+    rate_names: ClassVar[tuple[str, ...]] = INDEPENDENT  # type: ignore[assignment]
+    #: Poincare section: the upright, leaning to the right
+    default_section: ClassVar[tuple[str, float, int] | None] = ("roll", 0.0, 1)
+    #: the roll angle at which the bicycle has fallen (terminal event)
+    fall_roll: ClassVar[float] = math.pi / 3
 
     def __post_init__(self) -> None:
         for field in BASE_PARAMS:
@@ -229,17 +212,47 @@ class Bicycle:
         """The parameters as a flat dict of floats."""
         return dict(zip(self.param_names(), self.param_vector().tolist()))
 
-    def spec(self) -> dict[str, Any]:
-        """JSON-able description: ``{"model": "bicycle", **constructor arguments}`` (not yet
-        read by :func:`sodacan.model.model_from_spec`: the bicycle is not a ``Model`` yet)."""
-        out: dict[str, Any] = {"model": self.name}
-        for f in dataclasses.fields(self):
-            out[f.name] = _jsonable(getattr(self, f.name))
+    def replace(self, **changes: Any) -> "Bicycle":
+        """A copy with some parameters changed (validated again); names as :meth:`param_names`
+        (``mass1.y``, ``mass1`` for the mass itself) or the fields."""
+        return replace_point_masses(self, changes)
+
+    # -- initial conditions -------------------------------------------------------------------
+    #: what :meth:`with_initial` sets: the arguments of :meth:`upright`
+    INITIAL: ClassVar[tuple[str, ...]] = ("speed", "roll", "steer", "roll_rate", "steer_rate")
+
+    def initial_names(self) -> tuple[str, ...]:
+        """``speed, roll, steer, roll_rate, steer_rate`` (:meth:`upright`'s arguments)."""
+        return self.INITIAL
+
+    def initial_values(self, state: Any) -> dict[str, float]:
+        """The :meth:`initial_names` of a state: ``speed`` is the rear contact's forward speed
+        ``u_x`` (m/s)."""
+        y = np.asarray(state, dtype=float)
+        u = self.speeds(y)
+        return {"speed": float(u[0]), "roll": float(y[_ROLL]), "steer": float(y[_STEER]),
+                "roll_rate": float(y[8]), "steer_rate": float(y[9])}
+
+    def with_initial(self, state: Any, changes: dict[str, float]) -> np.ndarray:
+        """``state`` with its forward speed, lean, steer or their rates changed: the state
+        :meth:`upright` makes from them (pitch solved, rear wheel's rate for the speed), the
+        position, heading and wheel angles kept."""
+        unknown = [k for k in changes if k not in self.INITIAL]
+        if unknown:
+            raise ValueError(f"unknown initial condition {unknown[0]!r} of the bicycle; choose one of "
+                             f"{', '.join(self.INITIAL)}")
+        y = np.array(state, dtype=float)
+        values = {**self.initial_values(y), **{k: float(v) for k, v in changes.items()}}
+        out = self.upright(**values)
+        keep = [STATE_NAMES.index(n) for n in ("x", "y", "yaw", "rear_wheel", "front_wheel")]
+        out[keep] = y[keep]
         return out
 
-    def replace(self, **changes: Any) -> Bicycle:
-        """A copy with some parameters changed (validated again)."""
-        return dataclasses.replace(self, **changes)
+    def describe(self) -> str:
+        """One line: the benchmark, the parameters that differ from it, the point masses."""
+        changed = [f"{k} = {getattr(self, k):g}" for k in BASE_PARAMS if getattr(self, k) != BENCHMARK[k]]
+        masses = [f"mass{k} {e[0]:g} kg at ({e[1]:g}, {e[2]:g}, {e[3]:g})" for k, e in enumerate(self.masses, 1)]
+        return "bicycle: " + ", ".join(["benchmark (Meijaard et al. 2007)"] + changed + masses)
 
     @property
     def symmetric(self) -> bool:
@@ -247,15 +260,37 @@ class Bicycle:
         return all(e[2] == 0 or e[0] == 0 for e in self.masses)
 
     @property
-    def n_state(self) -> int:
-        """Length of the state vector (11)."""
-        return len(STATE_NAMES)
+    def dof(self) -> int:
+        """Degrees of freedom of the motion: the 3 independent speeds."""
+        return len(INDEPENDENT)
 
-    # -- symbolic -----------------------------------------------------------------------------
-    def symbolic(self) -> Any:
+    @property
+    def bounded_rows(self) -> tuple[int, ...]:
+        """Roll, pitch, steer and the three speeds (``x, y`` grow, the yaw and the wheel
+        angles wind)."""
+        return tuple(STATE_NAMES.index(n) for n in ("roll", "pitch", "steer") + INDEPENDENT)
+
+    # -- symbolic and compiled -----------------------------------------------------------------
+    def symbolic(self, form: str | None = None) -> Any:
         """The equations as SymPy expressions: :class:`~.derivation.WhippleEquations`
         (``M, F, A, b``, kinematics, holonomic constraint, energy, points)."""
         return whipple_equations(len(self.masses))
+
+    def structure(self) -> tuple[int]:
+        """The number of point masses (one compiled engine per number)."""
+        return (len(self.masses),)
+
+    def source_files(self) -> tuple[str, ...]:
+        """The derivation, the engine writer and this module."""
+        from . import compiled, derivation
+
+        return (derivation.__file__, compiled.__file__, __file__)
+
+    def engine_source(self, form: str) -> str:
+        """The compiled engine's source (:func:`.compiled.engine_source`)."""
+        from .compiled import engine_source
+
+        return engine_source(len(self.masses))
 
     # -- states -------------------------------------------------------------------------------
     def check_state(self, state: Any) -> np.ndarray:
@@ -359,10 +394,14 @@ class Bicycle:
         Cm, _, M, F, _, _, pvec = self._solve(np.asarray(state))
         return Cm @ np.linalg.solve(Cm.T @ M @ Cm, Cm.T @ (F - M @ pvec)) + pvec
 
-    def accelerations(self, state: Any) -> np.ndarray:
+    def accelerations(self, state: Any, form: str | None = None) -> np.ndarray:
         """The independent accelerations ``(roll, steer, rear_wheel)_ddot`` at a state."""
         M_r, f_r = self.reduced_equations(state)
         return np.linalg.solve(M_r, f_r)
+
+    def state_rates(self, state: np.ndarray, form: str | None = None) -> np.ndarray:
+        """``d state / dt`` in numpy (:meth:`rhs`; the scipy oracle's vector field)."""
+        return self.rhs(0.0, state)
 
     def rhs(self, t: float, state: Any) -> np.ndarray:
         """``d state / dt`` (for ``scipy.integrate.solve_ivp``)."""
@@ -376,9 +415,28 @@ class Bicycle:
         state or an array of states (last axis 11)."""
         y = np.asarray(state, dtype=float)
         if y.ndim > 1:
-            return np.array([self.energy(s) for s in y.reshape(-1, self.n_state)]).reshape(y.shape[:-1])
+            flat = np.ascontiguousarray(y.reshape(-1, self.n_state))
+            engine = self._loaded_engine()
+            E = engine.energies(flat, self.param_vector()) if engine is not None else \
+                np.array([self.energy(s) for s in flat])
+            return E.reshape(y.shape[:-1])
         num = _numeric(len(self.masses))
         return float(num.energy(y[_ROLL], y[_PITCH], y[_STEER], self.speeds(y), self.param_vector()))
+
+    def _loaded_engine(self) -> Any:
+        """The compiled engine module if this process has loaded it already (else None: the
+        numpy equations are used rather than compiling for minutes)."""
+        from ...engine.codegen import _BY_STRUCTURE
+
+        return _BY_STRUCTURE.get((type(self), self.structure(), self.forms[0]))
+
+    def diagnostics(self, states: np.ndarray) -> dict[str, float]:
+        """``constraint_violation``: the largest height of the front contact above or below the
+        ground along a run (m; the holonomic constraint's residual)."""
+        y = np.asarray(states, dtype=float)
+        if y.size == 0:
+            return {"constraint_violation": float("nan")}
+        return {"constraint_violation": float(np.max(np.abs(self.constraint(y))))}
 
     def constraint(self, state: Any) -> Any:
         """The holonomic constraint's residual: the front contact's height above the ground
@@ -388,7 +446,7 @@ class Bicycle:
         h, _ = num.holonomic(y[..., _ROLL], y[..., _PITCH], y[..., _STEER], self.param_vector())
         return -h if np.ndim(h) else -float(h)
 
-    def kinematics(self, states: Any) -> dict[str, np.ndarray]:
+    def kinematics(self, states: Any, aux: Any = None) -> dict[str, np.ndarray]:
         """Positions from states (one, or an array with last axis 11), in the ground frame of
         the derivation (``x, y`` on the ground, ``z`` down: the height is ``-z``).
 
@@ -406,10 +464,12 @@ class Bicycle:
                 out[f"{axis}_{name}"] = np.broadcast_to(np.asarray(value, dtype=float), y.shape[:-1]).copy()
         return out
 
-    def events(self, stop: bool = True, limit: float = math.pi / 3) -> tuple[Event, ...]:
-        """Falling: ``|roll|`` reaches ``limit`` (terminal); none when ``stop`` is false."""
+    def events(self, stop: bool = True, limit: float | None = None) -> tuple[Event, ...]:
+        """Falling: ``|roll|`` reaches ``limit`` (default :attr:`fall_roll`, pi/3; terminal);
+        none when ``stop`` is false."""
         if not stop:
             return ()
+        limit = self.fall_roll if limit is None else float(limit)
         return (Event(_ROLL, limit, +1, True, "fall"), Event(_ROLL, -limit, -1, True, "fall"))
 
     # -- linearisation about upright straight running --------------------------------------------
