@@ -44,10 +44,10 @@ def quad_passage(model: Any, Y: np.ndarray, t0: float, t1: float, t_eval: np.nda
     ``out.quad_at``; when heyoka is missing or the quad run fails too, ``failed`` and
     ``tol`` unchanged.
     """
-    from ..engine.precise import PrecisionUnavailable, available, solve_quad
+    from ..engine.precise import PrecisionUnavailable, available, solve_quad, supports_quad
     from ..engine.solver import solve
 
-    if not available():
+    if not available() or not supports_quad(model):
         return failed, tol
     n = model.n_state
     # only a passage the orbit itself gets through: the failure is the tangent vectors' round-off

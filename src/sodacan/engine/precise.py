@@ -256,13 +256,18 @@ def _to_quad(hy: Any, y: Any) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=np.float64).astype(hy.real128))
 
 
-def check_quad_model(model: Any) -> None:
-    """``ValueError`` unless the model's equations are ``M(q) q_ddot = f`` in the interleaved
-    layout (a :class:`~sodacan.model.base.SymbolicSystem`), the form the Taylor integrator is
-    built from; the bicycle's nonholonomic equations are not (yet)."""
+def supports_quad(model: Any) -> bool:
+    """Whether the model's equations are ``M(q) q_ddot = f`` in the interleaved layout (a
+    :class:`~sodacan.model.base.SymbolicSystem`), the form the Taylor integrator is built
+    from; the bicycle's nonholonomic equations are not (yet)."""
     from ..model.base import SymbolicSystem
 
-    if not isinstance(model.symbolic(), SymbolicSystem):
+    return isinstance(model.symbolic(), SymbolicSystem)
+
+
+def check_quad_model(model: Any) -> None:
+    """``ValueError`` unless :func:`supports_quad`."""
+    if not supports_quad(model):
         raise ValueError(f"precision='quad' is not available for the {model.name} model (its equations are not "
                          "M(q) q_ddot = f); use precision='double'")
 
