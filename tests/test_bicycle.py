@@ -278,7 +278,7 @@ def test_small_perturbations_follow_the_linearisation(bike):
 
 def test_below_the_stable_speeds_the_bicycle_falls(bike):
     """At 2 m/s (below the weave speed: Table 2, an unstable weave pair) a 0.01 rad lean grows until |roll|
-    reaches the fall limit pi/3 of Bicycle.events(), a terminal event; at 5 m/s (self-stable) the same lean
+    reaches the fall limit pi/3 of Bicycle.events(), a terminal event (before the handlebar jackknifes); at 5 m/s (self-stable) the same lean
     does not reach it in 5 s."""
 
     def as_ivp(ev):
@@ -288,7 +288,8 @@ def test_below_the_stable_speeds_the_bicycle_falls(bike):
         return fun
 
     events = [as_ivp(e) for e in bike.events()]
-    assert [e.name for e in bike.events()] == ["fall", "fall"] and bike.events(stop=False) == ()
+    assert [e.name for e in bike.events()] == ["fall", "fall", "jackknife", "jackknife"]
+    assert bike.events(stop=False) == ()
     roll = STATE_NAMES.index("roll")
     fell = solve_ivp(bike.rhs, (0.0, 10.0), bike.upright(2.0, roll=0.01), method="DOP853", rtol=1e-10,
                      atol=1e-10, events=events)

@@ -55,10 +55,11 @@ def test_compiled_field_equals_numpy_equations(bike):
         assert np.max(np.abs(dy - ref)) <= 1e-12 * (1 + np.max(np.abs(ref)))
 
 
-@pytest.mark.parametrize("bike", [Bicycle(), PANNIER], ids=["benchmark", "pannier"])
-def test_complex_step_jacobian_matches_finite_differences(bike):
+def test_complex_step_jacobian_matches_finite_differences():
     """The complex-step Jacobian of the compiled engine matches central differences of the
-    numpy equations (step 1e-6: truncation ~1e-12 relative, rounding ~1e-10)."""
+    numpy equations (step 1e-6: truncation ~1e-12 relative, rounding ~1e-10).  (One body: the
+    benchmark shares the generated code and would only add minutes of compilation.)"""
+    bike = PANNIER
     mod = engine_for(bike)
     p = bike.param_vector()
     for y in _states(bike, 4, 2):
@@ -85,7 +86,7 @@ def test_directional_derivative_equals_jacobian_product():
         assert np.max(np.abs(d1[11:] - d2[11:])) <= 1e-12 * (1 + np.max(np.abs(d2[11:])))
 
 
-@pytest.mark.parametrize("bike,speed,roll", [(Bicycle(), 5.0, 0.3), (Bicycle(), 3.0, 0.1), (PANNIER, 5.0, 0.0),
+@pytest.mark.parametrize("bike,speed,roll", [(Bicycle(), 5.0, 0.3), (Bicycle(), 4.0, 0.05), (PANNIER, 5.0, 0.0),
                                              (PANNIER, 7.0, -0.2)],
                          ids=["stable", "weave-unstable", "pannier", "pannier-fast"])
 def test_energy_and_constraint_conserved_over_t10(bike, speed, roll):
@@ -140,6 +141,18 @@ def test_below_the_weave_speed_the_bicycle_falls():
     ds = simulate(bike, bike.upright(2.0, roll=0.01), 30.0)
     assert ds.attrs["toppled"] == 1
     assert abs(float(ds["roll"].values[-1])) == pytest.approx(np.pi / 3, abs=1e-9)
+
+
+def test_a_spinning_handlebar_ends_the_run_at_the_jackknife_event():
+    """At 3 m/s a lean of 0.1 rad with a steer rate of 0.5 rad/s falls with the handlebar
+    spinning round: the run ends at the terminal jackknife event (|steer| = 80 degrees) in a
+    few seconds, before the singularity of the constraints at about 92 degrees (without the
+    event the step size collapses there)."""
+    bike = Bicycle()
+    ds = simulate(bike, bike.upright(3.0, roll=0.1, steer_rate=0.5), 10.0)
+    assert ds.attrs["status"] == 1 and ds.attrs["toppled"] == 1
+    assert abs(float(ds["steer"].values[-1])) == pytest.approx(np.radians(80.0), abs=1e-9)
+    assert ds.attrs["energy_drift"] <= 1e-10
 
 
 def test_motion_is_reversible():

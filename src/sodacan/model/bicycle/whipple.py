@@ -155,6 +155,8 @@ class Bicycle(Model):
     default_section: ClassVar[tuple[str, float, int] | None] = ("roll", 0.0, 1)
     #: the roll angle at which the bicycle has fallen (terminal event)
     fall_roll: ClassVar[float] = math.pi / 3
+    #: the steer angle at which the handlebar has jackknifed (terminal event; 80 degrees)
+    jackknife_steer: ClassVar[float] = math.radians(80.0)
 
     def __post_init__(self) -> None:
         for field in BASE_PARAMS:
@@ -281,10 +283,11 @@ class Bicycle(Model):
         return (len(self.masses),)
 
     def source_files(self) -> tuple[str, ...]:
-        """The derivation, the engine writer and this module."""
+        """The files the compiled engine is generated from: the derivation and the engine
+        writer (not this module: its numpy side does not enter the generated code)."""
         from . import compiled, derivation
 
-        return (derivation.__file__, compiled.__file__, __file__)
+        return (derivation.__file__, compiled.__file__)
 
     def engine_source(self, form: str) -> str:
         """The compiled engine's source (:func:`.compiled.engine_source`)."""
@@ -465,12 +468,18 @@ class Bicycle(Model):
         return out
 
     def events(self, stop: bool = True, limit: float | None = None) -> tuple[Event, ...]:
-        """Falling: ``|roll|`` reaches ``limit`` (default :attr:`fall_roll`, pi/3; terminal);
-        none when ``stop`` is false."""
+        """The bicycle's terminal events (none when ``stop`` is false): it has fallen when
+        ``|roll|`` reaches ``limit`` (default :attr:`fall_roll`, pi/3), or when the handlebar
+        has turned to ``|steer| =`` :attr:`jackknife_steer` (80 degrees), the crash that ends
+        most falls: a little beyond 90 degrees (where the front wheel rolls across the rear
+        frame's heading) the no-slip constraints no longer determine the yaw rate and the
+        equations are singular."""
         if not stop:
             return ()
         limit = self.fall_roll if limit is None else float(limit)
-        return (Event(_ROLL, limit, +1, True, "fall"), Event(_ROLL, -limit, -1, True, "fall"))
+        js = self.jackknife_steer
+        return (Event(_ROLL, limit, +1, True, "fall"), Event(_ROLL, -limit, -1, True, "fall"),
+                Event(_STEER, js, +1, True, "jackknife"), Event(_STEER, -js, -1, True, "jackknife"))
 
     # -- linearisation about upright straight running --------------------------------------------
     def _check_upright_equilibrium(self) -> None:
