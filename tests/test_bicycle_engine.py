@@ -156,16 +156,19 @@ def test_a_spinning_handlebar_ends_the_run_at_the_jackknife_event():
 
 
 def test_motion_is_reversible():
-    """Integrating 2 s forward, reversing every speed (roll, steer and rear-wheel rates) and
-    integrating 2 s more returns to the start with reversed speeds (the nonholonomic
-    equations are invariant under t -> -t, u -> -u)."""
+    """Integrating 0.5 s forward, reversing every speed (roll, steer and rear-wheel rates) and
+    integrating 0.5 s more returns to the start with reversed speeds (the nonholonomic
+    equations are invariant under t -> -t, u -> -u).  Backwards the self-stable modes grow
+    (the castering mode at about 12 /s near 4 m/s: Table 2), so the horizon is short: the
+    rounding of the forward run is amplified by about exp(12 * 0.5) = 400."""
     bike = PANNIER
     y0 = bike.upright(4.0, roll=0.2, steer=-0.1, roll_rate=0.3, steer_rate=-0.5)
-    t = time_grid(0.0, 2.0, 2.0)
-    a = solve(bike, y0, 0.0, 2.0, t, rtol=1e-13, atol=1e-13)
+    t = time_grid(0.0, 0.5, 0.5)
+    a = solve(bike, y0, 0.0, 0.5, t, rtol=1e-13, atol=1e-13)
     y1 = a.y_final.copy()
     y1[8:] *= -1
-    b = solve(bike, y1, 0.0, 2.0, t, rtol=1e-13, atol=1e-13)
+    b = solve(bike, y1, 0.0, 0.5, t, rtol=1e-13, atol=1e-13)
     back = b.y_final.copy()
     back[8:] *= -1
-    assert np.max(np.abs(back - y0)) <= 1e-9
+    assert np.max(np.abs(a.y_final - y0)) > 0.1          # it moved
+    assert np.max(np.abs(back - y0)) <= 1e-8

@@ -208,7 +208,7 @@ def confirm(candidate: dict[str, Any], t_end: float) -> dict[str, Any]:
 
     bike, y0 = _point_state(candidate)
     r = max_exponent(bike, y0, t_end, tol=1e-10)
-    lam, err = float(r.attrs["max_exponent"]), float(r.attrs.get("max_exponent_error", math.nan))
+    lam, err = float(r.attrs["max_exponent"]), float(r.uncertainty.values[0])
     fell = bool(r.attrs.get("toppled", 0))
     return {**candidate, "lambda": lam, "error": err, "fell": fell,
             "chaotic": bool(not fell and lam > 3 * err and lam > 0)}
@@ -232,13 +232,300 @@ SPECTRUM_CASES = {
 }
 
 
-def spectra(h: BicycleHorizons) -> dict[str, Any]:
-    """Lyapunov spectra (all 11 exponents) of :data:`SPECTRUM_CASES`."""
+# ---- figures ------------------------------------------------------------------------------------
+def figure_eigenvalues(bike: Any, check: dict[str, Any]) -> Any:
+    """The linearisation's eigenvalues against speed (lines: this model; dots: Table 2 of
+    Meijaard et al. 2007), with the weave and capsize speeds."""
+    from .reproduce import _plt
+
+    plt = _plt()
+    v = np.linspace(0.0, 10.0, 201)
+    lam = bike.eigenvalues(v)
+    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    for j in range(4):
+        ax.plot(v, lam[:, j].real, color="C0", lw=1.2, label="real part (this model)" if j == 0 else None)
+        ax.plot(v, np.abs(lam[:, j].imag), color="C1", lw=1.0, ls="--",
+                label="|imaginary part| (this model)" if j == 0 else None)
+    pub = np.asarray(check["published"])
+    sp = np.asarray(check["speeds"])
+    for j in range(4):
+        ax.plot(sp, pub[:, j].real, "o", ms=4, mfc="none", color="k", label="Table 2 (real)" if j == 0 else None)
+        ax.plot(sp, np.abs(pub[:, j].imag), "s", ms=3, mfc="none", color="0.4",
+                label="Table 2 (|imaginary|)" if j == 0 else None)
+    for name in ("weave", "capsize"):
+        ax.axvline(check[name], color="C2", lw=0.8, ls=":")
+        ax.text(check[name], 9.2, f" {name}\n {check[name]:.4f} m/s", fontsize=7, color="C2", va="top")
+    ax.axvspan(check["weave"], check["capsize"], color="C2", alpha=0.08, label="self-stable")
+    ax.set_ylim(-10, 10)
+    ax.set_xlabel("forward speed v (m/s)")
+    ax.set_ylabel("eigenvalue (1/s)")
+    ax.set_title("Benchmark bicycle: eigenvalues of the nonlinear model's linearisation", fontsize=10)
+    ax.legend(fontsize=7, loc="lower left")
+    return fig
+
+
+def figure_stability(rows: list[dict[str, Any]], check: dict[str, Any]) -> Any:
+    """Nonlinear runs of a small lean against speed: how much of it is left at the end (or
+    when the bicycle fell), beside the linear stable range."""
+    from .reproduce import _plt
+
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True)
+    v = np.array([r["speed"] for r in rows])
+    ratio = np.array([r["tail_ratio"] for r in rows])
+    fell = np.array([r["fell"] for r in rows])
+    ax.semilogy(v[~fell], np.maximum(ratio[~fell], 1e-16), "o", color="C0", ms=4, label="stayed up")
+    ax.axhline(0.5, color="0.5", lw=0.6, ls=":")
+    ax.set_ylabel("late |lean| / initial lean")
+    t_fall = np.array([r["t_fall"] for r in rows])
+    bx.plot(v[fell], t_fall[fell], "x", color="C3", label="fell (|roll| = 60 deg or handlebar 80 deg)")
+    bx.set_ylabel("time of the fall (s)")
+    bx.set_xlabel("forward speed v (m/s)")
+    for a in (ax, bx):
+        a.axvspan(check["weave"], check["capsize"], color="C2", alpha=0.1, label="linearly self-stable")
+        a.legend(fontsize=7)
+    ax.set_title(f"Benchmark bicycle, lean {LEAN} rad at t = 0: nonlinear runs", fontsize=10)
+    return fig
+
+
+def figure_maps(maps: dict[str, Any]) -> Any:
+    """MEGNO over the maps' axes; runs that fell in grey."""
+    from .reproduce import _plt
+
+    plt = _plt()
+    titles = {"speed_offset": f"pannier {PANNIER[0]:g} kg: speed x lateral offset\n(lean {LEAN} at t = 0)",
+              "lean_steer_symmetric": f"symmetric, {MAP_SPEED:g} m/s:\ninitial lean x steer",
+              "lean_steer_asymmetric": f"pannier at y = {OFFSET:g} m, {MAP_SPEED:g} m/s:\ninitial lean x steer"}
+    fig, axes = plt.subplots(1, len(maps), figsize=(4.0 * len(maps), 3.8), constrained_layout=True)
+    im = None
+    for ax, (name, ds) in zip(np.atleast_1d(axes), maps.items()):
+        xd, yd = ds["megno"].dims
+        meg = np.asarray(ds["megno"].values, dtype=float).T
+        fell = np.asarray(ds["toppled"].values).T == 1
+        x, y = ds[xd].values, ds[yd].values
+        ext = [x[0], x[-1], y[0], y[-1]]
+        shown = np.where(fell, np.nan, meg)
+        im = ax.imshow(shown, origin="lower", extent=ext, aspect="auto", cmap="viridis", vmin=0, vmax=MEGNO_CHAOTIC)
+        ax.imshow(np.where(fell, 1.0, np.nan), origin="lower", extent=ext, aspect="auto", cmap="Greys", vmin=0, vmax=2)
+        ax.set_xlabel(xd)
+        ax.set_ylabel(yd)
+        ax.set_title(titles.get(name, name), fontsize=9)
+    if im is not None:
+        fig.colorbar(im, ax=axes, label=f"MEGNO <Y> (grey: fell); chaos would be > {MEGNO_CHAOTIC:g}", shrink=0.85)
+    return fig
+
+
+def figure_spectra(spec: dict[str, Any]) -> Any:
+    """Convergence of the Lyapunov exponents of :data:`SPECTRUM_CASES`."""
+    from .reproduce import _plt
+
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(spec), figsize=(4.0 * len(spec), 3.4), constrained_layout=True)
+    for ax, (label, ds) in zip(np.atleast_1d(axes), spec.items()):
+        t = ds.t.values
+        for i in range(ds.sizes["i"]):
+            ax.plot(t, ds.history.values[:, i], lw=0.9)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xscale("log")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("running exponent (1/s)")
+        ax.set_title(label + ("\n(fell)" if ds.attrs.get("toppled") else ""), fontsize=9)
+    return fig
+
+
+# ---- the run -------------------------------------------------------------------------------------
+def reproduce_bicycle(out: str | Path = "paper", *, quick: bool = False, progress: bool = True,
+                      horizons: BicycleHorizons | None = None) -> dict[str, Any]:
+    """Run the bicycle part; write its figures, ``bicycle_summary.json`` and ``BICYCLE.md``
+    into ``out``.  Interrupted runs resume (finished tasks and map points are kept in
+    ``out/.cache``).  Returns the summary."""
+    import sys
+
+    from tqdm import tqdm
+
+    from .reproduce import _atomic_text, _Cache, _save, _versions
+
+    hz = horizons or (QUICK if quick else DEFAULT)
+    out = Path(out)
+    make_directory(out)
+    cache = _Cache(out, hz)  # type: ignore[arg-type]
+    b = bicycles()
+    steps = ["benchmark", "stability", "maps", "spectra", "confirm"]
+    bar = tqdm(total=len(steps), desc="bicycle", unit="task", file=sys.stderr,
+               disable=not (progress and sys.stderr.isatty()))
+    timings: dict[str, float] = {}
+    t_start = time.perf_counter()
+
+    def timed(label: str, fn: Callable[[], Any]) -> Any:
+        bar.set_postfix_str(label)
+        t0 = time.perf_counter()
+        r = fn()
+        timings[label] = time.perf_counter() - t0
+        bar.update(1)
+        return r
+
+    check = timed("benchmark", lambda: benchmark_check(b["benchmark"]))
+    speeds = np.linspace(10.0 / hz.stability_n, 10.0, hz.stability_n)
+    rows = timed("stability", lambda: cache.json("stability", [hz.stability_t, speeds.tolist()],
+                                                  lambda: nonlinear_stability(b["benchmark"], speeds,
+                                                                              hz.stability_t))[0])
+    maps_dir = cache.root / f"bicycle-maps-{hz.map_n}-{hz.map_t:g}"
+    maps = timed("maps", lambda: conjecture_maps(hz, _mkdir(maps_dir), progress=False))
+    spec = timed("spectra", lambda: {label: cache.dataset(f"bike-spectrum-{k}", [label, hz.spectrum_t],
+                                                          lambda label=label: spectra_one(label, hz))[0]
+                                     for k, label in enumerate(SPECTRUM_CASES)})
+    cands = candidates(maps, hz.confirm_max)
+    confirmed = timed("confirm", lambda: [cache.json("bike-confirm", [c, hz.confirm_t],
+                                                     lambda c=c: confirm(c, hz.confirm_t))[0] for c in cands])
+    bar.close()
+
+    files: list[str] = []
+    files += _save(figure_eigenvalues(b["benchmark"], check), out, "bicycle_eigenvalues")
+    files += _save(figure_stability(rows, check), out, "bicycle_stability")
+    files += _save(figure_maps(maps), out, "bicycle_maps")
+    files += _save(figure_spectra(spec), out, "bicycle_spectra")
+    summary = _summary(check, rows, maps, spec, confirmed, hz)
+    summary["run"] = {"seconds_total": time.perf_counter() - t_start, "seconds_per_task": timings, "quick": quick,
+                      "horizons": asdict(hz), "files": sorted(files + ["bicycle_summary.json", "BICYCLE.md"]),
+                      "versions": _versions(), "sodacan": __version__}
+    summary["claims"] = _claims(summary)
+    _atomic_text(out / "bicycle_summary.json", json.dumps(jsonable(summary), indent=2))
+    _atomic_text(out / "BICYCLE.md", _report(summary))
+    return summary
+
+
+def _mkdir(path: Path) -> Path:
+    make_directory(path)
+    return path
+
+
+def spectra_one(label: str, h: BicycleHorizons) -> Any:
+    """The Lyapunov spectrum of one of :data:`SPECTRUM_CASES` (tol 1e-10)."""
     from .analysis.lyapunov import lyapunov_spectrum
 
-    b = bicycles()
-    out = {}
-    for label, (which, v, roll, steer) in SPECTRUM_CASES.items():
-        bike = b[which]
-        out[label] = lyapunov_spectrum(bike, bike.upright(v, roll=roll, steer=steer), h.spectrum_t, tol=1e-10)
-    return out
+    which, v, roll, steer = SPECTRUM_CASES[label]
+    bike = bicycles()[which]
+    return lyapunov_spectrum(bike, bike.upright(v, roll=roll, steer=steer), h.spectrum_t, tol=1e-10)
+
+
+def _map_stats(ds: Any) -> dict[str, Any]:
+    meg = np.asarray(ds["megno"].values, dtype=float)
+    lam = np.asarray(ds["max_exponent"].values, dtype=float)
+    up = (np.asarray(ds["toppled"].values) == 0) & np.isfinite(meg)
+    return {"points": int(meg.size), "stayed_up": int(up.sum()),
+            "megno_median_up": float(np.median(meg[up])) if up.any() else math.nan,
+            "megno_max_up": float(np.max(meg[up])) if up.any() else math.nan,
+            "lambda_max_up": float(np.max(lam[up])) if up.any() else math.nan,
+            "above_threshold": int((meg[up] > MEGNO_CHAOTIC).sum()),
+            "energy_drift_max": float(np.nanmax(np.asarray(ds["energy_drift"].values, dtype=float)))}
+
+
+def _summary(check: dict[str, Any], rows: list[dict[str, Any]], maps: dict[str, Any], spec: dict[str, Any],
+             confirmed: list[dict[str, Any]], hz: BicycleHorizons) -> dict[str, Any]:
+    spectra_s = {}
+    for label, ds in spec.items():
+        ex = np.asarray(ds.exponents.values, dtype=float)
+        err = np.asarray(ds.uncertainty.values, dtype=float)
+        spectra_s[label] = {"exponents": ex.tolist(), "errors": err.tolist(), "sum": float(ex.sum()),
+                            "pair_sums": (ex + ex[::-1])[: len(ex) // 2].tolist(),
+                            "toppled": int(ds.attrs.get("toppled", 0)), "t_end": float(ds.attrs["t_end"]),
+                            "energy_drift": float(ds.attrs["energy_drift"])}
+    return {"benchmark": {k: v for k, v in check.items() if k not in ("ours", "published")},
+            "eigenvalues": {"ours": np.asarray(check["ours"]), "published": np.asarray(check["published"])},
+            "stability": rows, "stable_range_nonlinear": stable_range(rows, "verdict"),
+            "stable_range_linear": stable_range(rows, "max_real_eig"),
+            "maps": {name: _map_stats(ds) for name, ds in maps.items()}, "spectra": spectra_s,
+            "candidates": confirmed, "megno_threshold": MEGNO_CHAOTIC, "pannier": list(PANNIER), "offset": OFFSET}
+
+
+def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
+    rows: list[dict[str, str]] = []
+
+    def add(claim: str, paper: str, measured: str, verdict: str, evidence: str) -> None:
+        rows.append({"claim": claim, "paper": paper, "measured": measured, "verdict": verdict, "evidence": evidence})
+
+    bm = s["benchmark"]
+    add("Eigenvalues of upright straight running, v = 0, 1, ..., 10 m/s (Meijaard et al. 2007, Table 2)",
+        "14 decimals printed", f"max |ours - published| = {bm['max_abs_diff']:.1e}",
+        "confirmed" if bm["max_abs_diff"] < 1e-10 else "differs",
+        "complex-step linearisation of the nonlinear equations; confirmed below 1e-10")
+    for name in ("weave", "capsize"):
+        d = abs(bm[name] - bm[f"{name}_published"])
+        add(f"{name.capitalize()} speed (Table 2 (a))", f"{bm[f'{name}_published']:.14f} m/s",
+            f"{bm[name]:.14f} m/s (|diff| {d:.1e})", "confirmed" if d < 1e-10 else "differs",
+            "root of the largest real part (brentq to rounding)")
+    lin, non = s["stable_range_linear"], s["stable_range_nonlinear"]
+    grid = s["stability"][1]["speed"] - s["stability"][0]["speed"] if len(s["stability"]) > 1 else math.nan
+    if non is None:
+        add("Self-stable speed range, nonlinear runs of a small lean", "v_w < v < v_c (linear)", "no speed decays",
+            "differs", f"lean {LEAN} rad")
+    else:
+        ok = abs(non[0] - bm["weave"]) <= grid and abs(non[1] - bm["capsize"]) <= grid
+        add("Self-stable speed range, nonlinear runs of a small lean",
+            f"{bm['weave']:.3f} < v < {bm['capsize']:.3f} m/s (linear)",
+            f"the lean dies out for {non[0]:.2f} <= v <= {non[1]:.2f} m/s on a grid of {grid:.2f} m/s",
+            "confirmed" if ok else "differs",
+            f"lean {LEAN} rad; decays = late |lean| below half the initial; ends within one grid step "
+            "of the linear range")
+    drifts = [r["energy_drift"] for r in s["stability"]]
+    cons = [r["constraint_violation"] for r in s["stability"]]
+    add("Energy is conserved, the front wheel stays on the ground (nonlinear runs)", "conservative system",
+        f"energy drift <= {max(drifts):.1e}, constraint <= {max(cons):.1e} m",
+        "confirmed" if max(drifts) <= 1e-10 and max(cons) <= 1e-10 else "differs",
+        f"{len(drifts)} stability runs, tol 1e-12")
+    for label, sp in s["spectra"].items():
+        ex, err = np.array(sp["exponents"]), np.array(sp["errors"])
+        ps = np.array(sp["pair_sums"])
+        perr = (err + err[::-1])[: len(ps)]
+        unpaired = bool(np.any(np.abs(ps) > 3 * perr + 1e-3))
+        add(f"Lyapunov spectrum, {label}", "not Hamiltonian: +- pairs not required",
+            "exponents " + ", ".join(f"{x:+.3f}" for x in ex) + f"; sum {sp['sum']:+.3f}"
+            + (" (fell)" if sp["toppled"] else ""),
+            "unpaired" if unpaired else "paired",
+            f"T = {sp['t_end']:g}; pair sums " + ", ".join(f"{x:+.3f}" for x in ps) + " (3 errors + 1e-3)")
+    found = [c for c in s["candidates"] if c["chaotic"]]
+    meg = s["maps"]
+    evidence = "; ".join(f"{n}: {m['stayed_up']}/{m['points']} stayed up, MEGNO median {m['megno_median_up']:.2f}, "
+                         f"max {m['megno_max_up']:.2f}, {m['above_threshold']} above {MEGNO_CHAOTIC:g}"
+                         for n, m in meg.items())
+    if found:
+        best = max(found, key=lambda c: c["lambda"])
+        measured = (f"chaotic motions found: {len(found)} confirmed, e.g. {best['map']} at {best['point']}: "
+                    f"lambda = {best['lambda']:.3f} +/- {best['error']:.3f}")
+        verdict = "found"
+    else:
+        measured = (f"no chaotic motion found: {len(s['candidates'])} candidate(s) above MEGNO {MEGNO_CHAOTIC:g}, "
+                    "none confirmed by a longer run" if s["candidates"] else
+                    f"no bounded motion with MEGNO above {MEGNO_CHAOTIC:g}")
+        verdict = "not found"
+    add("Conjecture: an idealized bicycle with an asymmetric mass distribution is chaotic (paper, conclusion)",
+        "conjecture", measured, verdict, evidence)
+    return rows
+
+
+def _report(s: dict[str, Any]) -> str:
+    r = s["run"]
+    lines = ["# The Whipple bicycle: benchmark and the paper's conjecture", "",
+             f"Generated by `sodacan reproduce --bicycle{' --quick' if r['quick'] else ''}` (sodacan {r['sodacan']}, "
+             f"{r['seconds_total']:.0f} s). Every number is computed in this run (`bicycle_summary.json`); figures: "
+             + ", ".join(f for f in r["files"] if f.endswith(".png")) + ".", "",
+             "| claim | published | measured | verdict | evidence / rule |", "|---|---|---|---|---|"]
+    for row in s["claims"]:
+        cells = [row[k].replace("|", "/") for k in ("claim", "paper", "measured", "verdict", "evidence")]
+        cells[3] = f"**{cells[3]}**"
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "## What the maps measure", "",
+              f"MEGNO <Y> of each run (tol 1e-10, horizon {r['horizons']['map_t']:g} s): about 2 for regular "
+              "motion with a shearing neighbourhood, towards 0 for motion attracted to a steady one (the "
+              "self-stable bicycle), growing like lambda t / 2 for chaotic motion. A bounded run above "
+              f"{s['megno_threshold']:g} is a candidate; it counts as chaotic only if a maximal-exponent run of "
+              f"{r['horizons']['confirm_t']:g} s stays up and gives lambda above three batch-means errors.", ""]
+    if s["candidates"]:
+        lines += ["| map | point | MEGNO | lambda (long run) | chaotic |", "|---|---|---|---|---|"]
+        for c in s["candidates"]:
+            lines.append(f"| {c['map']} | {c['point']} | {c['megno']:.2f} | {c['lambda']:.4f} +/- {c['error']:.4f}"
+                         f"{' (fell)' if c['fell'] else ''} | {c['chaotic']} |")
+    lines += ["", "## Settings", "", "- horizons: " + ", ".join(f"{k} = {v}" for k, v in r["horizons"].items()),
+              f"- pannier (mass, x, y, z): {tuple(s['pannier'])}, offset of the asymmetric bicycle {s['offset']} m",
+              "- time per task (s): " + ", ".join(f"{k}: {v:.1f}" for k, v in r["seconds_per_task"].items())]
+    return "\n".join(lines) + "\n"

@@ -15,22 +15,29 @@ from ._common import InputError, app
 @app.command(short_help="Reproduce the paper: Figs 2-6, summary and claims report.",
              epilog="Examples:\n\n\b\n"
                     "  sodacan reproduce --out paper\n"
-                    "  sodacan reproduce --quick --out paper-quick")
+                    "  sodacan reproduce --quick --out paper-quick\n"
+                    "  sodacan reproduce --bicycle --out paper")
 def reproduce(out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Output directory (created).")] = Path("paper"),
               quick: Annotated[bool, typer.Option("--quick", help="Shorter horizons, the same files: about 1.5 minutes of computing (measured 95 s of CPU with a cold compile cache, 88 s warm; longer on a busy machine).")] = False,
-              quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False) -> None:
-    """Make Figs 2-6 (PNG + PDF), summary.json and REPORT.md; interrupted runs resume."""
+              quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+              bicycle: Annotated[bool, typer.Option("--bicycle", help="Instead of the can: the Whipple bicycle's benchmark (Meijaard et al. 2007, Table 2) and the paper's conjecture asked of it (MEGNO maps, Lyapunov spectra, a verdict), written to BICYCLE.md, bicycle_summary.json and bicycle_*.png. With --quick about 3 minutes once the engine is compiled.")] = False) -> None:
+    """Make Figs 2-6 (PNG + PDF), summary.json and REPORT.md; interrupted runs resume.
+    With --bicycle: the bicycle part (BICYCLE.md)."""
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a directory")
     if not out.parent.exists():
         raise InputError(f"--out {out}: directory {out.parent} does not exist")
     check_writable(out / "REPORT.md" if out.is_dir() else out)
-    from ..reproduce import reproduce as run
+    if bicycle:
+        from ..reproduce_bicycle import reproduce_bicycle as run
+    else:
+        from ..reproduce import reproduce as run
 
     summary = run(out, quick=quick, progress=not quiet)
+    report = "BICYCLE.md" if bicycle else "REPORT.md"
     counts: dict[str, int] = {}
     for row in summary["claims"]:
         counts[row["verdict"]] = counts.get(row["verdict"], 0) + 1
     print(f"wrote {len(summary['run']['files'])} files to {out}/ in {summary['run']['seconds_total']:.0f} s; claims: "
-          + ", ".join(f"{v} {k}" for k, v in counts.items()) + f"; see {out / 'REPORT.md'}")
+          + ", ".join(f"{v} {k}" for k, v in counts.items()) + f"; see {out / report}")
     sys.stdout.flush()
