@@ -78,7 +78,7 @@ QUICK = BicycleHorizons(stability_t=30.0, stability_n=20, map_t=40.0, map_n=8, s
                         confirm_t=200.0, confirm_max=2)
 
 #: the map axes: (name, start, stop) of each of the two maps' two axes
-SPEED_OFFSET_AXES = (("speed", 1.0, 10.0), ("mass1.y", -0.3, 0.3))
+SPEED_OFFSET_AXES = (("speed", 2.0, 8.0), ("mass1.y", -0.1, 0.1))
 LEAN_STEER_AXES = (("roll", -0.6, 0.6), ("steer", -0.6, 0.6))
 #: the fixed speed (m/s) of the lean/steer maps: in the benchmark's self-stable range
 MAP_SPEED = 5.0
@@ -369,7 +369,8 @@ def reproduce_bicycle(out: str | Path = "paper", *, quick: bool = False, progres
     rows = timed("stability", lambda: cache.json("stability", [hz.stability_t, speeds.tolist()],
                                                   lambda: nonlinear_stability(b["benchmark"], speeds,
                                                                               hz.stability_t))[0])
-    maps_dir = cache.root / f"bicycle-maps-{hz.map_n}-{hz.map_t:g}"
+    maps_dir = cache._path("bicycle-maps", [SPEED_OFFSET_AXES, LEAN_STEER_AXES, MAP_SPEED, OFFSET, PANNIER, LEAN],
+                           "maps")
     maps = timed("maps", lambda: conjecture_maps(hz, _mkdir(maps_dir), progress=False))
     spec = timed("spectra", lambda: {label: cache.dataset(f"bike-spectrum-{k}", [label, hz.spectrum_t],
                                                           lambda label=label: spectra_one(label, hz))[0]
@@ -431,7 +432,8 @@ def _summary(check: dict[str, Any], rows: list[dict[str, Any]], maps: dict[str, 
                             "toppled": int(ds.attrs.get("toppled", 0)), "t_end": float(ds.attrs["t_end"]),
                             "energy_drift": float(ds.attrs["energy_drift"])}
     return {"benchmark": {k: v for k, v in check.items() if k not in ("ours", "published")},
-            "eigenvalues": {"ours": np.asarray(check["ours"]), "published": np.asarray(check["published"])},
+            "eigenvalues": {f"{k}_{part}": getattr(np.asarray(check[k]), part) for k in ("ours", "published")
+                            for part in ("real", "imag")},
             "stability": rows, "stable_range_nonlinear": stable_range(rows, "verdict"),
             "stable_range_linear": stable_range(rows, "max_real_eig"),
             "maps": {name: _map_stats(ds) for name, ds in maps.items()}, "spectra": spectra_s,
