@@ -73,8 +73,8 @@ from __future__ import annotations
 import functools
 from typing import Any, NamedTuple
 
-__all__ = ["BASE_PARAMS", "DEPENDENT", "INDEPENDENT", "Q_NAMES", "U_NAMES", "ReducedEquations", "WhippleEquations",
-           "param_symbols", "reduced_equations", "whipple_equations"]
+__all__ = ["BASE_PARAMS", "DEPENDENT", "INDEPENDENT", "Q_NAMES", "U_NAMES", "BodyFrame", "ReducedEquations",
+           "WhippleEquations", "param_symbols", "reduced_equations", "whipple_equations"]
 
 #: the benchmark's parameters (Meijaard et al. 2007, Table 1), the order of the symbols
 BASE_PARAMS: tuple[str, ...] = (
@@ -94,6 +94,25 @@ INDEPENDENT: tuple[str, ...] = ("roll_rate", "steer_rate", "rear_wheel_rate")
 DEPENDENT: tuple[str, ...] = tuple(n for n in U_NAMES if n not in INDEPENDENT)
 
 
+class BodyFrame(NamedTuple):
+    """Where a body is: a point fixed in it and its axes, as SymPy expressions in ``q`` and the
+    parameters (ground frame N, ``z`` down).
+
+    ``origin`` (3-vector): the body's reference point (the rear wheel centre for the rear wheel
+    and the rear frame, the front wheel centre for the front wheel and the front frame);
+    ``axes`` (3 x 3): its unit vectors ``x, y, z`` as columns, in N components; ``nominal``
+    (3-vector of parameters): the reference point's coordinates in the nominal configuration
+    (every angle zero).  A point fixed in the body whose nominal coordinates are ``r`` (the
+    coordinates of ``masses``: origin at the rear contact, ``x`` forward, ``y`` right, ``z``
+    down) is at ``origin + axes (r - nominal)``; so are ``B_o``, ``H_o`` and the point masses
+    of :attr:`WhippleEquations.points`.
+    """
+
+    origin: Any
+    axes: Any
+    nominal: Any
+
+
 class WhippleEquations(NamedTuple):
     """The Whipple bicycle as SymPy expressions (see the module docstring).
 
@@ -105,7 +124,9 @@ class WhippleEquations(NamedTuple):
     ``energy``: kinetic plus potential energy (zero potential with every centre on the ground);
     ``points``: positions (vectors in the ground frame N from the rear contact's ground point
     at ``x = y = 0``) of the wheel centres, the contacts and the centres of mass, as SymPy
-    3-vectors ``(x, y, z)`` with ``z`` down.
+    3-vectors ``(x, y, z)`` with ``z`` down;
+    ``frames``: the :class:`BodyFrame` of each body, ``R`` (rear wheel), ``B`` (rear frame),
+    ``H`` (front frame) and ``F`` (front wheel): for pictures of the bicycle.
     """
 
     q: tuple[Any, ...]
@@ -119,6 +140,7 @@ class WhippleEquations(NamedTuple):
     holonomic: Any
     energy: Any
     points: dict[str, Any]
+    frames: dict[str, BodyFrame]
 
 
 def param_symbols(n_masses: int = 0) -> tuple[Any, ...]:
@@ -248,8 +270,16 @@ def whipple_equations(n_masses: int = 0) -> WhippleEquations:
     holonomic = plain(Q_f.pos_from(O).dot(down))
     pts = {k: plain(sp.Matrix([pt.pos_from(O).dot(N.x), pt.pos_from(O).dot(N.y), pt.pos_from(O).dot(N.z)]))
            for k, pt in points.items()}
+    rear, front = sp.Matrix([0, 0, -r_R]), sp.Matrix([w, 0, -r_F])
+
+    def axes(frame: Any) -> Any:        # column j: the frame's unit vector j in N components
+        return plain(sp.Matrix(3, 3, lambda i, j: (frame.x, frame.y, frame.z)[j].dot((N.x, N.y, N.z)[i])))
+
+    frames = {k: BodyFrame(origin=pts[centre], axes=axes(frame), nominal=ref)
+              for k, frame, centre, ref in (("R", Rw, "R_o", rear), ("B", B, "R_o", rear), ("H", H, "F_o", front),
+                                            ("F", Fw, "F_o", front))}
     return WhippleEquations(q=qs, u=us, params=params, M=plain(M_full), F=plain(F_full), A=A_mat, b=b_vec,
-                            kinematics=kin, holonomic=holonomic, energy=energy, points=pts)
+                            kinematics=kin, holonomic=holonomic, energy=energy, points=pts, frames=frames)
 
 
 class ReducedEquations(NamedTuple):

@@ -464,6 +464,13 @@ class Bicycle(Model):
                 out[f"{axis}_{name}"] = np.broadcast_to(np.asarray(value, dtype=float), y.shape[:-1]).copy()
         return out
 
+    def drawing(self, states: Any, aux: Any = None) -> Any:
+        """What :mod:`sodacan.viz` draws of the bicycle at these states (one per frame): see
+        :func:`.drawing.bicycle_drawing`."""
+        from .drawing import bicycle_drawing
+
+        return bicycle_drawing(self, states)
+
     def events(self, stop: bool = True, limit: float | None = None) -> tuple[Event, ...]:
         """Falling: ``|roll|`` reaches ``limit`` (default :attr:`fall_roll`, pi/3; terminal);
         none when ``stop`` is false."""
