@@ -22,6 +22,7 @@ the package knows about it comes through :class:`Model`:
 ``engine_source(form)``     the compiled engine module's source (default: from ``symbolic``)
 ``state_rates(y)``          the vector field in numpy (the scipy oracle's)
 ``diagnostics(states)``     further checks recorded in results (the bicycle's constraint)
+``drawing(states, aux)``    what the animation and the viewer draw (:mod:`.drawing`)
 =========================  ==============================================================
 
 The default state layout is interleaved, ``[q_0, q_0_dot, q_1, q_1_dot, ...]``; a model with
@@ -41,9 +42,12 @@ import json
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, ClassVar, Hashable, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar, Hashable, Sequence
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .drawing import Drawing
 
 __all__ = ["Model", "RollingModel", "SymbolicSystem", "Event", "MODELS", "register_model", "model_from_spec",
            "model_from_attrs", "PointMass", "check_point_masses", "replace_point_masses"]
@@ -292,6 +296,16 @@ class Model(ABC):
     def kinematics(self, states: np.ndarray, aux: np.ndarray) -> dict[str, np.ndarray]:
         """Derived positions (e.g. contact point) from states and quadratures."""
         return {}
+
+    def drawing(self, states: np.ndarray, aux: np.ndarray | None = None) -> "Drawing | None":
+        """What the animation and the viewer draw of the body at ``states`` (``(N, n_state)``,
+        one per frame) and quadratures ``aux`` (``(N, len(aux_names))``): a
+        :class:`~sodacan.model.drawing.Drawing` of circles, polylines, markers and ground
+        tracks computed from the model's own kinematics, which :mod:`sodacan.viz` renders
+        without knowing the body.  ``None`` by default: the model has no picture of its own
+        (the can's shaded cylinder is drawn by :mod:`sodacan.viz` from its frames).  A model
+        draws if it overrides this method."""
+        return None
 
     def topple_threshold(self) -> tuple[float, float] | None:
         """``(q_star, E_star)``: below the energy ``E_star`` (and the coordinate below
