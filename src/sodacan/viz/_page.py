@@ -10,6 +10,8 @@ with ``play()``, ``pause()``, ``seek(t)``, ``time()``, ``playing()``, ``render()
 ``info``, and sets ``data-ready="1"`` on ``<html>`` after the first picture.
 """
 
+from ._page_drawing import DRAWING_SCRIPT
+
 PAGE = r"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -87,6 +89,7 @@ PAGE = r"""<!DOCTYPE html>
               wall: "#5f6b78", body: [0.74, 0.79, 0.85], stripe: [0.80, 0.16, 0.16], bg: "#f8f9fa",
               com: "#7048e8", label: "#862e2e" };
   var FRICTIONLESS = M.surface === "frictionless";
+  var GEN = M.kind === "drawing";    // a model that draws itself: primitives from D.drawing (see DRAWING_SCRIPT)
   // the point masses drawn: E (if m_o > 0), then the extra masses of positive mass
   var PM = [];
   if (M.m_o > 0) PM.push({ label: "E", pos: D.E });
@@ -95,11 +98,14 @@ PAGE = r"""<!DOCTYPE html>
   document.getElementById("title").textContent = M.title;
   var p = M.params || {};
   function fmt(x) { return typeof x === "number" ? String(+x.toPrecision(6)) : String(x); }
-  var bits = ["m", "A", "C", "g"].map(function (k) { return k + " = " + fmt(p[k]); });  // the rest is in the title
-  bits.push("drawn height = " + fmt(M.height));
-  if (M.state0) bits.push("state0 = [" + M.state0.map(fmt).join(", ") + "]");
-  if (M.toppled) bits.push("toppled at t = " + fmt(M.t_topple));
-  document.getElementById("info").textContent = bits.join("  \u00b7  ");
+  if (GEN) document.getElementById("info").textContent = M.info;
+  else {
+    var bits = ["m", "A", "C", "g"].map(function (k) { return k + " = " + fmt(p[k]); });  // the rest is in the title
+    bits.push("drawn height = " + fmt(M.height));
+    if (M.state0) bits.push("state0 = [" + M.state0.map(fmt).join(", ") + "]");
+    if (M.toppled) bits.push("toppled at t = " + fmt(M.t_topple));
+    document.getElementById("info").textContent = bits.join("  \u00b7  ");
+  }
   (function legend() {
     var el = document.getElementById("legend");
     function item(cls, style, text) {
@@ -107,6 +113,7 @@ PAGE = r"""<!DOCTYPE html>
       if (cls === "cross") s.textContent = "\u2716";
       el.appendChild(s); el.appendChild(document.createTextNode(text));
     }
+    if (GEN) { drawingLegend(el, item); return; }
     item("", "background:" + COL.path, "path of G");
     item("", "background:" + COL.trace, "contact point");
     if (PM.length) item("dot", "background:#c92a2a", PM.length > 1 ? "point masses" : "point mass");
@@ -137,6 +144,7 @@ PAGE = r"""<!DOCTYPE html>
   // ---------------------------------------------------------------- camera
   var tb = M.table, size = Math.max(tb.half, M.top);
   var home = { yaw: -60 / DEG, pitch: 22 / DEG, dist: 2.9 * size, target: [tb.cx, tb.cy, 0.4 * M.top] };
+  var zoomLo = 0.5 * size, zoomHi = 40 * size;
   var cam = { yaw: home.yaw, pitch: home.pitch, dist: home.dist, target: home.target.slice() };
   var FOV = 35 / DEG;
   var view = document.getElementById("view"), ctx = view.getContext("2d");
@@ -215,6 +223,7 @@ PAGE = r"""<!DOCTYPE html>
   }
 
   function drawScene(t) {
+    if (GEN) return drawDrawing(t);
     var L = locate(t), i = L[0], f = L[1];
     var B = vec(D.B, i, f), A = vec(D.A, i, f), U = vec(D.U, i, f), V = vec(D.V, i, f);
     var G = vec(D.G, i, f), COM = vec(D.com, i, f);
@@ -307,7 +316,8 @@ PAGE = r"""<!DOCTYPE html>
       marks.forEach(function (m) { if (m.q) ctx.fillText(m.label, m.q[0] + 6, m.q[1] - 4); });
     }
     drawTop(i, f, B, U, V, G, P2, COM);
-    return { i: i, f: f, phi: D.phi[i] + f * ((f > 0 ? D.phi[i + 1] : D.phi[i]) - D.phi[i]) };
+    var phi = D.phi[i] + f * ((f > 0 ? D.phi[i + 1] : D.phi[i]) - D.phi[i]);
+    return { i: i, f: f, val: phi * DEG, hud: "\u03c6   = " + (phi * DEG).toFixed(2) + "\u00b0" };
   }
 
   // ---------------------------------------------------------------- top view of the table
@@ -346,8 +356,17 @@ PAGE = r"""<!DOCTYPE html>
   // ---------------------------------------------------------------- phi(t) plot with a cursor
   var plot = document.getElementById("plot"), pctx = plot.getContext("2d");
   var PW = 1, PH = 1, pad = { l: 52, r: 14, t: 10, b: 24 }, phiMin = 0, phiMax = 0, cache = null;
-  for (var k = 0; k < N; k++) { phiMin = Math.min(phiMin, D.phi[k]); phiMax = Math.max(phiMax, D.phi[k]); }
-  phiMin *= DEG; phiMax = phiMax * DEG * 1.06 + 0.5;
+  var SER = GEN ? D.series : null;    // a drawing's plotted quantity, in its own unit
+  var UNIT = !SER || SER.unit === "deg" ? "\u00b0" : (SER.unit ? " " + SER.unit : "");
+  function plotValue(k) { return SER ? SER.values[k] : D.phi[k] * DEG; }
+  if (SER) {
+    phiMin = Infinity; phiMax = -Infinity;
+    for (var k = 0; k < N; k++) { phiMin = Math.min(phiMin, SER.values[k]); phiMax = Math.max(phiMax, SER.values[k]); }
+    var spread = 0.06 * (phiMax - phiMin) + 0.5; phiMin -= spread; phiMax += spread;
+  } else {
+    for (var k = 0; k < N; k++) { phiMin = Math.min(phiMin, D.phi[k]); phiMax = Math.max(phiMax, D.phi[k]); }
+    phiMin *= DEG; phiMax = phiMax * DEG * 1.06 + 0.5;
+  }
   function px(t) { return pad.l + (PW - pad.l - pad.r) * (t - t0) / ((t1 - t0) || 1); }
   function py(v) { return PH - pad.b - (PH - pad.t - pad.b) * (v - phiMin) / ((phiMax - phiMin) || 1); }
   function ticks(lo, hi, n) {
@@ -366,29 +385,30 @@ PAGE = r"""<!DOCTYPE html>
     c.font = "11px system-ui, sans-serif"; c.fillStyle = "#6c757d"; c.strokeStyle = "#e9ecef"; c.lineWidth = 1;
     c.textAlign = "right"; c.textBaseline = "middle";
     ticks(phiMin, phiMax, 4).forEach(function (v) {
-      c.beginPath(); c.moveTo(pad.l, py(v)); c.lineTo(PW - pad.r, py(v)); c.stroke(); c.fillText(v + "\u00b0", pad.l - 6, py(v));
+      c.beginPath(); c.moveTo(pad.l, py(v)); c.lineTo(PW - pad.r, py(v)); c.stroke(); c.fillText(v + UNIT, pad.l - 6, py(v));
     });
     c.textAlign = "center"; c.textBaseline = "top";
     ticks(t0, t1, Math.max(2, Math.floor((PW - pad.l - pad.r) / 80))).forEach(function (v) {
       c.beginPath(); c.moveTo(px(v), pad.t); c.lineTo(px(v), PH - pad.b); c.stroke(); c.fillText(String(v), px(v), PH - pad.b + 4);
     });
     c.save(); c.translate(12, (PH - pad.b + pad.t) / 2); c.rotate(-Math.PI / 2); c.textAlign = "center";
-    c.textBaseline = "middle"; c.fillText("\u03c6 (tilt)", 0, 0); c.restore();
+    c.textBaseline = "middle"; c.fillText(SER ? SER.label : "\u03c6 (tilt)", 0, 0); c.restore();
     c.beginPath();
-    for (var k = 0; k < N; k++) { var x = px(T[k]), y = py(D.phi[k] * DEG); if (k) c.lineTo(x, y); else c.moveTo(x, y); }
+    for (var k = 0; k < N; k++) { var x = px(T[k]), y = py(plotValue(k)); if (k) c.lineTo(x, y); else c.moveTo(x, y); }
     c.strokeStyle = "#343a40"; c.lineWidth = 1.2; c.stroke();
   }
-  function drawPlot(t, phi) {
+  function drawPlot(t, value) {
     if (!cache) drawPlotCache();
     pctx.setTransform(1, 0, 0, 1, 0, 0);
     pctx.drawImage(cache, 0, 0);
     pctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    var x = px(t), y = py(phi * DEG);
+    var x = px(t), y = py(value);
     pctx.strokeStyle = rgb(COL.stripe, 1); pctx.lineWidth = 1.5;
     pctx.beginPath(); pctx.moveTo(x, pad.t); pctx.lineTo(x, PH - pad.b); pctx.stroke();
     pctx.beginPath(); pctx.arc(x, y, 4, 0, 2 * Math.PI); pctx.fillStyle = rgb(COL.stripe, 1); pctx.fill();
   }
 
+__DRAWING_SCRIPT__
   // ---------------------------------------------------------------- state, controls, loop
   var playBtn = document.getElementById("play"), scrub = document.getElementById("scrub");
   var timeEl = document.getElementById("time"), speedSel = document.getElementById("speed");
@@ -408,10 +428,10 @@ PAGE = r"""<!DOCTYPE html>
   }
   function render() {
     var s = drawScene(now);
-    drawPlot(now, s.phi);
+    drawPlot(now, s.val);
     var digits = (t1 - t0) >= 100 ? 2 : 3;
     timeEl.textContent = "t = " + now.toFixed(digits) + " / " + t1.toFixed(digits);
-    hud.textContent = "t   = " + now.toFixed(3) + "\n\u03c6   = " + (s.phi * DEG).toFixed(2) + "\u00b0";
+    hud.textContent = "t   = " + now.toFixed(3) + "\n" + s.hud;
     if (document.activeElement !== scrub) scrub.value = now;
     frameCount++;
     dirty = false;
@@ -435,7 +455,11 @@ PAGE = r"""<!DOCTYPE html>
   playBtn.addEventListener("click", function () { if (!playing && now >= t1) now = t0; setPlaying(!playing); });
   scrub.addEventListener("input", function () { seek(scrub.value); });
   speedSel.addEventListener("change", function () { dirty = true; });
-  follow.addEventListener("change", function () { if (!follow.checked) cam.target = home.target.slice(); dirty = true; });
+  follow.addEventListener("change", function () {
+    if (GEN) { home = follow.checked ? homeFollow : homeGround; cam.dist = home.dist; }
+    if (!follow.checked) cam.target = home.target.slice();
+    dirty = true;
+  });
   document.getElementById("reset").addEventListener("click", function () {
     cam.yaw = home.yaw; cam.pitch = home.pitch; cam.dist = home.dist; cam.target = home.target.slice(); dirty = true;
   });
@@ -473,7 +497,7 @@ PAGE = r"""<!DOCTYPE html>
   view.addEventListener("pointercancel", endDrag);
   view.addEventListener("wheel", function (e) {
     e.preventDefault();
-    cam.dist = Math.min(40 * size, Math.max(0.5 * size, cam.dist * Math.exp(e.deltaY * 0.0015))); dirty = true;
+    cam.dist = Math.min(zoomHi, Math.max(zoomLo, cam.dist * Math.exp(e.deltaY * 0.0015))); dirty = true;
   }, { passive: false });
   view.addEventListener("dblclick", function () { document.getElementById("reset").click(); });
 
@@ -488,6 +512,7 @@ PAGE = r"""<!DOCTYPE html>
   plot.addEventListener("pointerup", function () { plotDrag = false; });
 
   window.addEventListener("resize", resize);
+  if (GEN) drawingSetup();
   window.sodacanViewer = {
     play: function () { setPlaying(true); }, pause: function () { setPlaying(false); },
     seek: function (t) { seek(t); render(); }, time: function () { return now; },
@@ -501,4 +526,4 @@ PAGE = r"""<!DOCTYPE html>
 </script>
 </body>
 </html>
-"""
+""".replace("__DRAWING_SCRIPT__", DRAWING_SCRIPT)

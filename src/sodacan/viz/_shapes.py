@@ -38,14 +38,15 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..model import geometry as geo
-from ..model.base import model_from_attrs
+from ..model.base import Model, model_from_attrs
 
-__all__ = ["CanOutline", "can_outline", "check_trajectory", "load_trajectory", "frame_times", "REQUIRED_VARIABLES"]
+__all__ = ["CanOutline", "can_outline", "check_trajectory", "load_trajectory", "frame_times", "has_drawing",
+           "is_can_run", "REQUIRED_VARIABLES"]
 
 #: What the animation and the viewer say of a run on the frictionless table.
 FRICTIONLESS_NOTE = "frictionless table: contact slides, centre of mass fixed"
 
-#: Variables a trajectory Dataset must contain to be drawn.
+#: Variables a can's trajectory Dataset must contain to be drawn (another model's: its states and quadratures).
 REQUIRED_VARIABLES = ("psi", "phi", "theta", "psi_dot", "phi_dot", "theta_dot", "x_G", "y_G")
 
 
@@ -164,22 +165,44 @@ def _ray_hits_cylinder(px: np.ndarray, py: np.ndarray, pz: np.ndarray, dx: np.nd
 
 
 def _model(ds: Any) -> Any:
-    """The model that made the run (``ValueError`` if its attributes do not describe a can)."""
+    """The model that made the run (``ValueError`` if its attributes do not describe one)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            model = model_from_attrs(ds.attrs)
+            return model_from_attrs(ds.attrs)
         except (ValueError, TypeError, KeyError, AttributeError) as err:
             raise ValueError(f"not a sodacan trajectory: its model attributes are not usable "
                              f"({type(err).__name__}: {err})") from None
+
+
+def _can(ds: Any) -> Any:
+    """The can that made the run (``ValueError`` for another model)."""
+    model = _model(ds)
     if model.name != "can":
-        raise ValueError(f"cannot draw a {model.name!r} run: the viewer draws cans")
+        raise ValueError(f"cannot draw a {model.name!r} run as a can")
     return model
 
 
+def has_drawing(model: Any) -> bool:
+    """Does the model draw itself (:meth:`~sodacan.model.Model.drawing` overridden)?"""
+    return type(model).drawing is not Model.drawing
+
+
+def is_can_run(ds: Any) -> bool:
+    """Is ``ds`` (a checked trajectory) drawn as the can (else: by its model's own drawing)?"""
+    return _model(ds).name == "can"
+
+
 def check_trajectory(ds: Any) -> None:
-    """Raise ``ValueError`` unless ``ds`` is a trajectory that can be drawn."""
-    missing = [v for v in REQUIRED_VARIABLES if v not in ds.variables]
+    """Raise ``ValueError`` unless ``ds`` is a trajectory that can be drawn: a can's, or one of
+    a model with its own :meth:`~sodacan.model.Model.drawing` (the bicycle)."""
+    try:
+        model, problem = _model(ds), None
+    except ValueError as err:
+        model, problem = None, err
+    required = REQUIRED_VARIABLES if model is None or model.name == "can" else \
+        tuple(model.state_names) + tuple(model.aux_names)
+    missing = [v for v in required if v not in ds.variables]
     if missing:
         raise ValueError(f"not a sodacan trajectory: missing variable(s) {', '.join(missing)}")
     if "t" not in ds.coords and "t" not in ds.variables:
@@ -189,12 +212,15 @@ def check_trajectory(ds: Any) -> None:
         raise ValueError("trajectory needs at least two time samples")
     if not np.all(np.diff(t) > 0):
         raise ValueError("trajectory times must increase")
-    for v in REQUIRED_VARIABLES:
+    for v in required:
         if ds[v].shape != t.shape:
             raise ValueError(f"variable {v} does not have one value per time")
         if not np.all(np.isfinite(ds[v].values)):
             raise ValueError(f"variable {v} has non-finite values")
-    _model(ds)
+    if problem is not None:
+        raise problem
+    if model.name != "can" and not has_drawing(model):
+        raise ValueError(f"cannot draw a {model.name!r} run: its model has no drawing (Model.drawing)")
 
 
 def can_outline(ds: Any, times: Sequence[float] | np.ndarray | None = None,
@@ -210,7 +236,7 @@ def can_outline(ds: Any, times: Sequence[float] | np.ndarray | None = None,
     height : drawn height of the cylinder; default ``2 H`` (``H = 0``: a thin disk).
     """
     check_trajectory(ds)
-    can = _model(ds)
+    can = _can(ds)
     t_all = np.asarray(ds["t"].values, dtype=float)
     names = list(can.state_names) + list(can.aux_names)
     cols = {n: np.asarray(ds[n].values, dtype=float) for n in names}

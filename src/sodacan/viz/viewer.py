@@ -1,6 +1,9 @@
-"""A self-contained HTML page with a 3D view of the rocking can (plain canvas, no library).
+"""A self-contained HTML page with a 3D view of a run (plain canvas, no library).
 
-The page embeds the trajectory as JSON: for each frame the bottom-rim centre ``B``, the axis
+A run of a model with its own :meth:`~sodacan.model.Model.drawing` (the bicycle) embeds
+that drawing's primitives (:mod:`sodacan.viz._drawing_view`), which the page draws
+without knowing the body.  The can is drawn as a shaded cylinder, for which the page
+embeds the trajectory as JSON: for each frame the bottom-rim centre ``B``, the axis
 ``A = height e_z2``, the body radii ``U = R e_x3`` and ``V = R e_y3``, the point mass ``E``,
 the contact point ``P``, the centre ``G``, the total centre of mass ``com`` and ``phi``, and
 for each extra point mass (``masses``: a list of ``{"name": "mass1", "label": "1", "m": ...,
@@ -27,8 +30,9 @@ from typing import Any
 import numpy as np
 
 from .._io import atomic_write
+from ._drawing_view import drawing_viewer_data
 from ._page import PAGE
-from ._shapes import FRICTIONLESS_NOTE, _model, can_outline
+from ._shapes import FRICTIONLESS_NOTE, _model, can_outline, check_trajectory, is_can_run
 
 __all__ = ["viewer_data", "viewer_html", "write_viewer", "check_viewer_output", "show", "InlineViewer", "MAX_FRAMES"]
 
@@ -52,9 +56,14 @@ def _nice_step(span: float) -> float:
 
 def viewer_data(ds: Any, *, max_frames: int = MAX_FRAMES, height: float | None = None,
                 title: str | None = None) -> dict[str, Any]:
-    """The JSON-ready data of the viewer page (see the module docstring for the fields)."""
+    """The JSON-ready data of the viewer page (see the module docstring for the fields; a run
+    of a model that draws itself, the bicycle, gives the fields of :mod:`._drawing_view`,
+    and ``height`` applies to the can only)."""
     if not (isinstance(max_frames, int) and max_frames >= 2):
         raise ValueError(f"max_frames must be an integer >= 2, got {max_frames!r}")
+    check_trajectory(ds)
+    if not is_can_run(ds):
+        return drawing_viewer_data(ds, max_frames=max_frames, title=title)
     t_all = np.asarray(ds["t"].values, dtype=float)
     times = None if len(t_all) <= max_frames else np.linspace(t_all[0], t_all[-1], max_frames)
     out = can_outline(ds, times, height=height)
