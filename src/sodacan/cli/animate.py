@@ -120,7 +120,8 @@ def animate(run: RunArg,
             azim: Annotated[Optional[str], typer.Option("--azim", metavar="DEGREES", help="Camera azimuth in degrees (default -60).")] = None,
             as_json: JsonOpt = False) -> None:
     """Animate a run: the can (drawn 2H tall), its point mass, the table, the contact point's trace, the path of G
-    and phi(t), from the library's kinematics."""
+    and phi(t); a bicycle run: both wheels, frame, fork, rider, point masses, the contact points' tracks and the roll;
+    all from the library's kinematics."""
     _check_run(run)
     path = output if output is not None else run.with_suffix(".gif")
     check_animation_path(path, "-o")
@@ -149,8 +150,9 @@ def view(run: RunArg,
          output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.html", help="FILE.html; default: RUN with .html.")] = None,
          max_frames: Annotated[int, typer.Option("--max-frames", metavar="INT", help="Embed at most this many frames (longer runs are resampled).")] = 3000,
          as_json: JsonOpt = False) -> None:
-    """Write one self-contained HTML page (works offline) with a 3D view of the can on the table: drag to rotate,
-    wheel to zoom, play/pause/scrub, speed, and phi(t) with a moving cursor."""
+    """Write one self-contained HTML page (works offline) with a 3D view of the run (the can on the table, or the
+    bicycle on the ground): drag to rotate, wheel to zoom, play/pause/scrub, speed, and phi(t) (the bicycle: roll)
+    with a moving cursor."""
     _check_run(run)
     path = output if output is not None else run.with_suffix(".html")
     check_view_path(path, "-o")

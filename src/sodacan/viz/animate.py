@@ -1,4 +1,8 @@
-"""A GIF (or MP4) of the rocking can, drawn with matplotlib's Agg canvas.
+"""A GIF (or MP4) of a run, drawn with matplotlib's Agg canvas.
+
+A run of a model with its own :meth:`~sodacan.model.Model.drawing` (the bicycle: wheels,
+frame, fork, rider, contact points and their tracks) is drawn from that drawing alone by
+:mod:`sodacan.viz._drawing_scene`, in the same view and layout as the can.
 
 The can is drawn in an orthographic 3D view that we project ourselves onto a plain 2D axes:
 the solid cylinder (shaded wall facets, rims, a red stripe on the side of the point mass so
@@ -27,7 +31,8 @@ from typing import Any, Callable
 import numpy as np
 
 from .._io import atomic_write
-from ._shapes import FRICTIONLESS_NOTE, CanOutline, can_outline, frame_times
+from ._anim_common import _Camera, _nice_step, _wrap
+from ._shapes import FRICTIONLESS_NOTE, CanOutline, can_outline, check_trajectory, frame_times, is_can_run
 
 __all__ = ["animate", "check_animation_output", "GIF_MAX_FPS", "MAX_FRAMES"]
 
@@ -53,28 +58,6 @@ def check_animation_output(path: Path) -> None:
         raise ValueError(f"{path}: directory {path.parent} does not exist")
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError(f"{path}: writing .mp4 needs ffmpeg, which is not on PATH (write a .gif instead)")
-
-
-class _Camera:
-    """Orthographic view from elevation ``elev`` and azimuth ``azim`` (degrees)."""
-
-    def __init__(self, elev: float, azim: float) -> None:
-        el, az = math.radians(elev), math.radians(azim)
-        self.toward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-        self.right = np.array([-math.sin(az), math.cos(az), 0.0])
-        self.up = np.cross(self.toward, self.right)
-        light = self.toward + 0.8 * self.up - 0.5 * self.right
-        self.light = light / np.linalg.norm(light)
-
-    def project(self, p: np.ndarray) -> np.ndarray:
-        """Screen coordinates ``(..., 2)`` of points ``(..., 3)``."""
-        return np.stack([p @ self.right, p @ self.up], axis=-1)
-
-
-def _nice_step(span: float) -> float:
-    raw = span / 8
-    k = 10 ** math.floor(math.log10(raw))
-    return min((s * k for s in (1, 2, 2.5, 5, 10)), key=lambda s: abs(s - raw))
 
 
 class _Scene:
@@ -397,27 +380,6 @@ def _title(ds: Any) -> str:
         return ""
 
 
-def _wrap(text: str, width: int) -> list[str]:
-    """``text`` in lines of at most about ``width`` characters, broken after commas that are
-    not inside parentheses (so that ``mass1 0.05@(0, 0, -0.069)`` stays in one piece)."""
-    parts, depth, start = [], 0, 0
-    for k, ch in enumerate(text):
-        depth += (ch == "(") - (ch == ")")
-        if ch == "," and depth == 0:
-            parts.append(text[start:k + 1])
-            start = k + 1
-    parts.append(text[start:])
-    lines = [""]
-    for part in (p.strip() for p in parts):
-        if not part:
-            continue
-        if lines[-1] and len(lines[-1]) + 1 + len(part) > width:
-            lines.append(part)
-        else:
-            lines[-1] = f"{lines[-1]} {part}".strip()
-    return lines
-
-
 def animate(ds: Any, path: str | Path, *, speed: float = 1.0, fps: float = 20, t_start: float | None = None,
             t_stop: float | None = None, size: tuple[int, int] = (640, 480), elev: float = 22.0,
             azim: float = -60.0, height: float | None = None, n_rim: int = 32,
@@ -433,8 +395,9 @@ def animate(ds: Any, path: str | Path, *, speed: float = 1.0, fps: float = 20, t
     t_start, t_stop : time window (default: the whole trajectory).
     size : ``(width, height)`` in pixels.
     elev, azim : viewing direction in degrees.
-    height : drawn height of the cylinder (default ``2 H``; see :mod:`sodacan.viz._shapes`).
-    n_rim : facets around the wall.
+    height : drawn height of the cylinder (default ``2 H``; see :mod:`sodacan.viz._shapes`);
+        the can only.
+    n_rim : facets around the wall (points around a drawn circle, for a model that draws itself).
     progress : optional ``progress(done, total)`` callback.
 
     Returns
@@ -454,13 +417,11 @@ def animate(ds: Any, path: str | Path, *, speed: float = 1.0, fps: float = 20, t
     t0, t1 = _check_args(ds, path, speed, fps, t_start, t_stop, size)
     start = time.perf_counter()
     times = frame_times(t0, t1, speed=speed, fps=fps)
-    out = can_outline(ds, times, height=height)
-    full = can_outline(ds)
-    keep = (full.t >= t0 - 1e-12) & (full.t <= t1 + 1e-12)
-    if keep.sum() < 2:  # a window shorter than the sample spacing: trace through the frames themselves
-        full, keep = out, np.ones(len(out), bool)
-    scene = _Scene(out, full.t[keep], full.phi[keep], full.P[keep], full.G[keep], size, _Camera(elev, azim),
-                   n_rim, speed, _title(ds))
+    check_trajectory(ds)
+    if not is_can_run(ds):
+        scene: Any = _drawing_scene(ds, times, t0, t1, size, _Camera(elev, azim), n_rim, speed)
+    else:
+        scene = _can_scene(ds, times, t0, t1, size, _Camera(elev, azim), n_rim, speed, height)
     with atomic_write(path) as tmp:
         if path.suffix.lower() == ".gif":
             _write_gif(scene, len(times), fps, tmp, progress)
@@ -470,7 +431,30 @@ def animate(ds: Any, path: str | Path, *, speed: float = 1.0, fps: float = 20, t
             "t_stop": t1, "seconds": time.perf_counter() - start}
 
 
-def _write_gif(scene: _Scene, n: int, fps: float, tmp: Path, progress: Callable[[int, int], None] | None) -> None:
+def _can_scene(ds: Any, times: np.ndarray, t0: float, t1: float, size: tuple[int, int], cam: _Camera, n_rim: int,
+               speed: float, height: float | None) -> _Scene:
+    out = can_outline(ds, times, height=height)
+    full = can_outline(ds)
+    keep = (full.t >= t0 - 1e-12) & (full.t <= t1 + 1e-12)
+    if keep.sum() < 2:  # a window shorter than the sample spacing: trace through the frames themselves
+        full, keep = out, np.ones(len(out), bool)
+    return _Scene(out, full.t[keep], full.phi[keep], full.P[keep], full.G[keep], size, cam, n_rim, speed, _title(ds))
+
+
+def _drawing_scene(ds: Any, times: np.ndarray, t0: float, t1: float, size: tuple[int, int], cam: _Camera,
+                   n_rim: int, speed: float) -> Any:
+    """The scene of a run whose model draws itself (:mod:`._drawing_scene`)."""
+    from ._drawing_scene import DrawingScene
+    from ._drawn import drawn_run, event_note
+
+    frames = drawn_run(ds, times)
+    t_all = np.asarray(ds["t"].values, dtype=float)
+    keep = (t_all >= t0 - 1e-12) & (t_all <= t1 + 1e-12)
+    full = drawn_run(ds, t_all[keep]) if keep.sum() >= 2 else frames
+    return DrawingScene(frames, full, size, cam, n_rim, speed, _title(ds), event_note(ds, frames.drawing))
+
+
+def _write_gif(scene: Any, n: int, fps: float, tmp: Path, progress: Callable[[int, int], None] | None) -> None:
     from PIL import Image
 
     # one palette for the whole clip (from a montage of a few frames), so that Pillow can store
@@ -490,7 +474,7 @@ def _write_gif(scene: _Scene, n: int, fps: float, tmp: Path, progress: Callable[
                    optimize=True)
 
 
-def _write_mp4(scene: _Scene, n: int, fps: float, size: tuple[int, int], tmp: Path,
+def _write_mp4(scene: Any, n: int, fps: float, size: tuple[int, int], tmp: Path,
                progress: Callable[[int, int], None] | None) -> None:
     W, H = size
     cmd = [shutil.which("ffmpeg") or "ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgba",
