@@ -181,6 +181,10 @@ class Drawing:
         object.__setattr__(self, "focus", focus)
         if not (np.isfinite(self.size) and self.size > 0):
             raise ValueError(f"size must be a positive length, got {self.size!r}")
+        names = [prim.name for prim in self.primitives()]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"primitive names must differ: {', '.join(twice)} used more than once")
         for prim in self.primitives():
             n = len(prim.centre if isinstance(prim, Circle) else prim.points)
             if n != len(focus):

@@ -162,14 +162,14 @@ def bicycle_drawing(bike: Any, states: Any) -> Drawing:
     lines = (
         Polyline("rear frame", rear_axle_to, color=_REAR, width=3.0, label="rear frame"),
         Polyline("seat tube", pts("bracket", "seat"), color=_REAR, width=3.0),
-        Polyline("rider", pts("seat", "B_o"), color=_RIDER, width=2.0),
+        Polyline("seat to rider", pts("seat", "B_o"), color=_RIDER, width=2.0),
         Polyline("fork", pts("F_o", "crown", "head", "stem", "bar"), color=_FRONT, width=3.0,
                  label="fork and handlebar"),
         Polyline("handlebar", pts("grip_left", "bar", "grip_right"), color=_FRONT, width=3.0),
         Polyline("steer axis", pts("stem", "axis_ground"), color=_AXIS, width=1.0, dashed=True,
                  label="steer axis"),
     )
-    markers = [Markers("rider", pts("B_o"), color=_RIDER, size=11.0, label="rear frame and rider (centre of mass)"),
+    markers = [Markers("rider", pts("B_o"), color=_RIDER, size=11.0, label="rider + rear frame: centre of mass"),
                Markers("front frame", pts("H_o"), color=_COM_H, size=5.0)]
     heavy = [k for k, e in enumerate(bike.masses, start=1) if e[0] > 0]
     if heavy:
