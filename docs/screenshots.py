@@ -1,10 +1,12 @@
 """The README's screenshots, taken with Playwright in the system Chromium (headless).
 
-    python docs/screenshots.py [--only explore|viewer]
+    python docs/screenshots.py [--only explore|viewer|bicycle]
 
 * ``docs/explore.png``: ``sodacan explore --case fig2`` with a small map computed on request,
   after m_o set to 0.3 (the verdict turns chaotic) and a Poincare section;
-* ``docs/viewer.png``: the page of ``sodacan simulate --case fig3 --view``.
+* ``docs/viewer.png``: the page of ``sodacan simulate --case fig3 --view``;
+* ``docs/bicycle_view.png``: the page of a benchmark bicycle run (4.6 m/s, leaning 0.1 rad
+  at the start), written with ``sodacan.viz.write_viewer``.
 
 Set ``SODACAN_CHROMIUM`` to use another browser binary than ``/usr/bin/chromium``.
 """
@@ -76,9 +78,29 @@ def viewer(pw) -> None:
     print(f"wrote {HERE / 'viewer.png'}")
 
 
+def bicycle(pw) -> None:
+    import sodacan
+    from sodacan.viz import write_viewer
+
+    bike = sodacan.Bicycle()
+    ds = sodacan.simulate(bike, bike.upright(4.6, roll=0.1), 5.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        html = Path(tmp) / "bicycle.html"
+        write_viewer(ds, html)
+        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True)
+        page = browser.new_page(viewport={"width": 1000, "height": 700})
+        page.goto(html.as_uri())
+        page.wait_for_function("document.documentElement.dataset.ready === '1'")
+        page.evaluate("sodacanViewer.pause(); sodacanViewer.seek(2.2)")
+        page.wait_for_timeout(200)
+        page.screenshot(path=str(HERE / "bicycle_view.png"))
+        browser.close()
+    print(f"wrote {HERE / 'bicycle_view.png'}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--only", choices=["explore", "viewer"])
+    ap.add_argument("--only", choices=["explore", "viewer", "bicycle"])
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
@@ -87,6 +109,8 @@ def main() -> None:
             explore(pw)
         if args.only in (None, "viewer"):
             viewer(pw)
+        if args.only in (None, "bicycle"):
+            bicycle(pw)
 
 
 if __name__ == "__main__":

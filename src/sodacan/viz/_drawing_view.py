@@ -70,7 +70,7 @@ def drawing_viewer_data(ds: Any, *, max_frames: int, title: str | None = None) -
     cx, cy = float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2
     half = max(float(hi[0] - lo[0]), float(hi[1] - lo[1])) / 2 + 0.25 * size
     travel = float(np.ptp(d.focus[:, :2], axis=0).max())
-    local = 1.5 * size
+    local = 4.0 * size
     note = event_note(ds, d)
     info = [note] if note else []
     for key, label in (("energy_drift", "energy drift"), ("constraint_violation", "constraint violation")):

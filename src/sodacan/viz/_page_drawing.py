@@ -79,12 +79,31 @@ DRAWING_SCRIPT = r"""
     }
     return out;
   }
+  // the part in front of the camera's near plane (a ground larger than the camera's distance reaches behind it)
+  function nearDepth() { return 1e-3 * cam.dist; }
+  function clipPolygon(pts) {
+    var out = [], zn = nearDepth();
+    for (var k = 0; k < pts.length; k++) {
+      var a = pts[k], b = pts[(k + 1) % pts.length], za = depthOf([a]) - zn, zb = depthOf([b]) - zn;
+      if (za >= 0) out.push(a);
+      if ((za >= 0) !== (zb >= 0)) out.push(add(a, scl(sub(b, a), za / (za - zb))));
+    }
+    return out;
+  }
+  function clipSegment(a, b) {
+    var zn = nearDepth(), za = depthOf([a]) - zn, zb = depthOf([b]) - zn;
+    if (za < 0 && zb < 0) return null;
+    if (za < 0) a = add(a, scl(sub(b, a), za / (za - zb)));
+    else if (zb < 0) b = add(a, scl(sub(b, a), za / (za - zb)));
+    return [a, b];
+  }
   function drawGround(cx, cy, h, st) {
-    var corners = [[cx - h, cy - h, 0], [cx + h, cy - h, 0], [cx + h, cy + h, 0], [cx - h, cy + h, 0]].map(proj);
-    if (poly(corners)) { ctx.fillStyle = COL.table; ctx.fill(); }
+    var corners = clipPolygon([[cx - h, cy - h, 0], [cx + h, cy - h, 0], [cx + h, cy + h, 0], [cx - h, cy + h, 0]]);
+    if (corners.length > 2 && poly(corners.map(proj))) { ctx.fillStyle = COL.table; ctx.fill(); }
     ctx.beginPath();
-    for (var x = Math.ceil((cx - h) / st) * st; x <= cx + h + 1e-12; x += st) seg(proj([x, cy - h, 0]), proj([x, cy + h, 0]));
-    for (var y = Math.ceil((cy - h) / st) * st; y <= cy + h + 1e-12; y += st) seg(proj([cx - h, y, 0]), proj([cx + h, y, 0]));
+    function line(a, b) { var c = clipSegment(a, b); if (c) seg(proj(c[0]), proj(c[1])); }
+    for (var x = Math.ceil((cx - h) / st) * st; x <= cx + h + 1e-12; x += st) line([x, cy - h, 0], [x, cy + h, 0]);
+    for (var y = Math.ceil((cy - h) / st) * st; y <= cy + h + 1e-12; y += st) line([cx - h, y, 0], [cx + h, y, 0]);
     ctx.strokeStyle = COL.grid; ctx.lineWidth = 1; ctx.stroke();
   }
   function drawDrawing(t) {
