@@ -60,7 +60,7 @@ class DrawingScene:
         n = len(d)
 
         # --- projected geometry of every frame, relative to the followed focus ------------------
-        self.follow = _follows(d)
+        self.follow = _follows(full.drawing)          # decided on every sample, as the viewer page does
         self.offset = cam.project(d.focus) if self.follow else np.zeros((n, 2))
         off = self.offset[:, None, :]
         self.items: list[tuple[np.ndarray, list[Any], Any]] = []   # (depth per frame, artists, update)
@@ -126,7 +126,7 @@ class DrawingScene:
         if self.follow:
             body = cam.project(d.body_points())
             ex, ey = np.abs(body[..., 0]).max(), np.abs(body[..., 1]).max()
-            x0, x1, y0, y1 = -1.4 * ex, 1.4 * ex, -1.4 * ey, 1.75 * ey
+            x0, x1, y0, y1 = -1.5 * ex, 1.5 * ex, -2.0 * ey, 1.75 * ey      # room for the legend below
         else:
             box = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (0.0, hi[2])])
             g = self._ground_corners(0)
