@@ -239,6 +239,12 @@ def test_the_viewer_page_of_a_bicycle_run_is_self_contained_and_embeds_its_drawi
     assert data["series"]["name"] == "roll" and data["series"]["unit"] == "deg"
     np.testing.assert_allclose(data["series"]["values"], np.degrees(ds["roll"].values), atol=1e-6)
     assert data["meta"]["note"] is None and "fell" not in data["meta"]["info"]
+    # in Jupyter: the same page in an iframe
+    import html as html_module
+
+    from sodacan.viz import show
+
+    assert '"kind":"drawing"' in html_module.unescape(show(ds, max_frames=50)._repr_html_())
 
 
 def test_a_bicycle_that_fell_says_fell_at_t(fell, tmp_path):
