@@ -49,7 +49,6 @@ References
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 import warnings
