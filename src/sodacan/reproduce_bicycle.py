@@ -369,8 +369,10 @@ def reproduce_bicycle(out: str | Path = "paper", *, quick: bool = False, progres
     rows = timed("stability", lambda: cache.json("stability", [hz.stability_t, speeds.tolist()],
                                                   lambda: nonlinear_stability(b["benchmark"], speeds,
                                                                               hz.stability_t))[0])
-    maps_dir = cache._path("bicycle-maps", [SPEED_OFFSET_AXES, LEAN_STEER_AXES, MAP_SPEED, OFFSET, PANNIER, LEAN],
-                           "maps")
+    from .engine.codegen import _key
+
+    maps_dir = cache._path("bicycle-maps", [SPEED_OFFSET_AXES, LEAN_STEER_AXES, MAP_SPEED, OFFSET, PANNIER, LEAN,
+                                            _key(b["symmetric"], "default")], "maps")
     maps = timed("maps", lambda: conjecture_maps(hz, _mkdir(maps_dir), progress=False))
     spec = timed("spectra", lambda: {label: cache.dataset(f"bike-spectrum-{k}", [label, hz.spectrum_t],
                                                           lambda label=label: spectra_one(label, hz))[0]
@@ -468,7 +470,8 @@ def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
             f"the lean dies out for {non[0]:.2f} <= v <= {non[1]:.2f} m/s on a grid of {grid:.2f} m/s",
             "confirmed" if ok else "differs",
             f"lean {LEAN} rad; decays = late |lean| below half the initial; ends within one grid step "
-            "of the linear range")
+            "of the linear range" + (f" (on the same grid the eigenvalues give {lin[0]:.2f} to {lin[1]:.2f} m/s)"
+                                     if lin else ""))
     drifts = [r["energy_drift"] for r in s["stability"]]
     cons = [r["constraint_violation"] for r in s["stability"]]
     add("Energy is conserved, the front wheel stays on the ground (nonlinear runs)", "conservative system",

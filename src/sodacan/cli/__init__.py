@@ -73,9 +73,24 @@ def _drop_stdout(stream: Any) -> None:
     os.close(devnull)
 
 
+def _log_to_stderr() -> None:
+    """The library's notices (e.g. a first compilation of an engine) as ``sodacan: ...`` lines."""
+    import logging
+
+    class ToStderr(logging.Handler):  # the sys.stderr of the moment (tests redirect it)
+        def emit(self, record: logging.LogRecord) -> None:
+            print(f"sodacan: {record.getMessage()}", file=sys.stderr)
+
+    log = logging.getLogger("sodacan")
+    if not any(type(h).__name__ == "ToStderr" for h in log.handlers):
+        log.addHandler(ToStderr())
+        log.setLevel(logging.INFO)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: run the app, turning every input error into one line and exit code 2."""
     command = typer.main.get_command(app)
+    _log_to_stderr()
     stdout = sys.stdout
     sys.stdout = _Stdout(stdout)  # type: ignore[assignment]
     try:

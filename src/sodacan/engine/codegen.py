@@ -93,6 +93,11 @@ def _load(model: Any, form: str) -> ModuleType:
     directory = cache_dir()
     path = directory / f"{modname}.py"
     if not path.exists():
+        import logging
+
+        logging.getLogger("sodacan").info(
+            "generating and compiling the %s engine for this structure (once: from ~1 minute for the can to "
+            "~4 for the bicycle; cached in %s)", model.name, directory)
         directory.mkdir(parents=True, exist_ok=True)
         source = model.engine_source(form)
         with atomic_write(path, suffix=".tmp") as tmp:  # concurrent workers never see half a file
