@@ -31,12 +31,13 @@ def _map(megno, toppled):
                       coords={"speed": [1.0, 2.0], "mass1.y": [-0.1, 0.1]})
 
 
-def test_candidates_are_bounded_points_above_the_threshold_largest_first():
-    """A point is a candidate for chaos only if it stayed up and its MEGNO exceeds the
-    threshold; fallen points with large MEGNO are not; largest MEGNO first, at most `limit`."""
-    ds = _map([[1.0, 30.0], [12.0, 50.0]], [[0, 0], [0, 1]])
+def test_candidates_are_the_bounded_points_with_the_largest_megno():
+    """Candidates are map points that stayed up, largest MEGNO first (fallen points with a
+    large MEGNO are not), at most `limit`, flagged when above the threshold."""
+    ds = _map([[1.0, 30.0], [5.0, 50.0]], [[0, 0], [0, 1]])
     c = rb.candidates({"speed_offset": ds}, limit=5)
-    assert [x["megno"] for x in c] == [30.0, 12.0]
+    assert [x["megno"] for x in c] == [30.0, 5.0, 1.0]
+    assert [x["above"] for x in c] == [True, False, False]
     assert c[0]["point"] == {"speed": 1.0, "mass1.y": 0.1}
     assert len(rb.candidates({"speed_offset": ds}, limit=1)) == 1
 
@@ -44,13 +45,16 @@ def test_candidates_are_bounded_points_above_the_threshold_largest_first():
 def _summary(candidates, meg_max=1.5):
     bm = {"max_abs_diff": 1e-13, "weave": 4.2923825363411, "capsize": 6.0242620153884,
           "weave_published": 4.29238253634111, "capsize_published": 6.02426201538837}
-    stab = [{"speed": 4.0 + 0.5 * k, "energy_drift": 1e-13, "constraint_violation": 1e-15} for k in range(6)]
+    stab = [{"speed": 4.0 + 0.5 * k, "energy_drift": 1e-13, "constraint_violation": 1e-15,
+             "verdict": "decays" if 4.29 < 4.0 + 0.5 * k < 6.02 else "falls",
+             "max_real_eig": -0.5 if 4.29 < 4.0 + 0.5 * k < 6.02 else 0.5} for k in range(6)]
     maps = {"speed_offset": {"points": 4, "stayed_up": 3, "megno_median_up": 0.5, "megno_max_up": meg_max,
                              "lambda_max_up": 0.0, "above_threshold": 0, "energy_drift_max": 1e-12}}
     spectra = {"case": {"exponents": [0.5, 0.0, -0.2, -0.5], "errors": [0.01] * 4, "sum": -0.2,
                         "pair_sums": [0.0, -0.2], "toppled": 0, "t_end": 100.0, "energy_drift": 1e-12}}
     return {"benchmark": bm, "stability": stab, "stable_range_nonlinear": (4.5, 6.0),
-            "stable_range_linear": (4.5, 6.0), "maps": maps, "spectra": spectra, "candidates": candidates}
+            "stable_range_linear": (4.5, 6.0), "maps": maps, "spectra": spectra, "candidates": candidates,
+            "stability_t": 30.0}
 
 
 def test_conjecture_verdict_follows_the_confirmed_candidates():
@@ -63,13 +67,17 @@ def test_conjecture_verdict_follows_the_confirmed_candidates():
     assert by["Lyapunov spectrum"]["verdict"] == "unpaired"
     assert by["Eigenvalues of upright straight running"]["verdict"] == "confirmed"
     assert by["Self-stable speed range"]["verdict"] == "confirmed"
-    weak = {"map": "speed_offset", "point": {"speed": 1.0}, "megno": 20.0, "lambda": 0.01, "error": 0.01,
-            "fell": False, "chaotic": False}
+    weak = {"map": "speed_offset", "point": {"speed": 1.0}, "megno": 20.0, "above": True, "lambda": 0.01,
+            "error": 0.01, "megno_long": 2.1, "fell": False, "chaotic": False}
     row = [r for r in rb._claims(_summary([weak])) if r["claim"].startswith("Conjecture")][0]
-    assert row["verdict"] == "not found" and "1 candidate" in row["measured"]
-    strong = {**weak, "lambda": 0.2, "error": 0.01, "chaotic": True}
+    assert row["verdict"] == "not found" and "give MEGNO 2.10" in row["measured"]
+    strong = {**weak, "lambda": 0.2, "error": 0.01, "megno_long": 40.0, "chaotic": True}
     row = [r for r in rb._claims(_summary([weak, strong])) if r["claim"].startswith("Conjecture")][0]
     assert row["verdict"] == "found" and "0.200" in row["measured"]
+    wrong_sign = _summary([])
+    wrong_sign["stability"][0]["verdict"] = "decays"          # 4.0 m/s: the eigenvalues say unstable
+    row = [r for r in rb._claims(wrong_sign) if r["claim"].startswith("Self-stable")][0]
+    assert row["verdict"] == "differs" and "5 of 6" in row["measured"]
 
 
 @pytest.mark.slow

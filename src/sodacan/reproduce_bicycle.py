@@ -83,7 +83,7 @@ LEAN_STEER_AXES = (("roll", -0.6, 0.6), ("steer", -0.6, 0.6))
 #: the fixed speed (m/s) of the lean/steer maps: in the benchmark's self-stable range
 MAP_SPEED = 5.0
 #: lateral offset (m) of the asymmetric bicycle's pannier in the lean/steer map and the spectra
-OFFSET = 0.2
+OFFSET = 0.04
 
 
 def bicycles() -> dict[str, Any]:
@@ -187,31 +187,37 @@ def conjecture_maps(h: BicycleHorizons, root: Path, progress: bool = False) -> d
 
 
 def candidates(maps: dict[str, Any], limit: int) -> list[dict[str, Any]]:
-    """The map points that stayed up and whose MEGNO exceeds :data:`MEGNO_CHAOTIC`, largest
-    MEGNO first (at most ``limit``)."""
+    """The bounded motions (map points that stayed up) with the largest MEGNO, largest first
+    (at most ``limit``): the most chaotic-looking motions, followed further by :func:`confirm`.
+    ``above`` says whether the MEGNO exceeds :data:`MEGNO_CHAOTIC`."""
     out = []
     for name, ds in maps.items():
         meg = np.asarray(ds["megno"].values)
         up = np.asarray(ds["toppled"].values) == 0
-        hits = np.argwhere(up & np.isfinite(meg) & (meg > MEGNO_CHAOTIC))
         dims = list(ds["megno"].dims)
-        for idx in hits:
+        for idx in np.argwhere(up & np.isfinite(meg)):
             point = {d: float(ds[d].values[i]) for d, i in zip(dims, idx)}
-            out.append({"map": name, "point": point, "megno": float(meg[tuple(idx)])})
+            m = float(meg[tuple(idx)])
+            out.append({"map": name, "point": point, "megno": m, "above": bool(m > MEGNO_CHAOTIC)})
     out.sort(key=lambda r: -r["megno"])
     return out[:limit]
 
 
 def confirm(candidate: dict[str, Any], t_end: float) -> dict[str, Any]:
-    """A longer maximal-exponent run of a candidate (with its batch-means error)."""
+    """A candidate followed to ``t_end``: the maximal exponent with its batch-means error
+    (:func:`~sodacan.analysis.max_exponent`) and MEGNO (:func:`~sodacan.analysis.indicators.indicator_values`).
+    Chaotic: it stays up, its MEGNO exceeds :data:`MEGNO_CHAOTIC` and ``lambda`` is more than
+    three errors above zero (a regular motion's finite-time ``lambda ~ log(t) / t`` has MEGNO ~2)."""
+    from .analysis.indicators import indicator_values
     from .analysis.lyapunov import max_exponent
 
     bike, y0 = _point_state(candidate)
     r = max_exponent(bike, y0, t_end, tol=1e-10)
     lam, err = float(r.attrs["max_exponent"]), float(r.uncertainty.values[0])
-    fell = bool(r.attrs.get("toppled", 0))
-    return {**candidate, "lambda": lam, "error": err, "fell": fell,
-            "chaotic": bool(not fell and lam > 3 * err and lam > 0)}
+    iv = indicator_values(bike, y0, t_end, tol=1e-10)
+    fell = bool(r.attrs.get("toppled", 0)) or bool(iv["toppled"])
+    return {**candidate, "lambda": lam, "error": err, "megno_long": float(iv["megno"]), "fell": fell,
+            "chaotic": bool(not fell and iv["megno"] > MEGNO_CHAOTIC and lam > 3 * err)}
 
 
 def _point_state(candidate: dict[str, Any]) -> tuple[Any, np.ndarray]:
@@ -226,9 +232,9 @@ def _point_state(candidate: dict[str, Any]) -> tuple[Any, np.ndarray]:
 
 #: the motions whose full Lyapunov spectra the report gives
 SPECTRUM_CASES = {
-    "symmetric, 5 m/s, lean 0.3": ("symmetric", 5.0, 0.3, 0.0),
-    "asymmetric, 5 m/s, lean 0.3": ("asymmetric", 5.0, 0.3, 0.0),
-    "asymmetric, 8 m/s, upright": ("asymmetric", 8.0, 0.0, 0.0),
+    "symmetric, 5 m/s, lean 0.05": ("symmetric", 5.0, 0.05, 0.0),
+    "symmetric, 5 m/s, lean 0.2, steer 0.2": ("symmetric", 5.0, 0.2, 0.2),
+    "asymmetric, 5 m/s, upright": ("asymmetric", 5.0, 0.0, 0.0),
 }
 
 
@@ -439,6 +445,7 @@ def _summary(check: dict[str, Any], rows: list[dict[str, Any]], maps: dict[str, 
             "stability": rows, "stable_range_nonlinear": stable_range(rows, "verdict"),
             "stable_range_linear": stable_range(rows, "max_real_eig"),
             "maps": {name: _map_stats(ds) for name, ds in maps.items()}, "spectra": spectra_s,
+            "stability_t": hz.stability_t,
             "candidates": confirmed, "megno_threshold": MEGNO_CHAOTIC, "pannier": list(PANNIER), "offset": OFFSET}
 
 
@@ -459,19 +466,19 @@ def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
             f"{bm[name]:.14f} m/s (|diff| {d:.1e})", "confirmed" if d < 1e-10 else "differs",
             "root of the largest real part (brentq to rounding)")
     lin, non = s["stable_range_linear"], s["stable_range_nonlinear"]
-    grid = s["stability"][1]["speed"] - s["stability"][0]["speed"] if len(s["stability"]) > 1 else math.nan
-    if non is None:
-        add("Self-stable speed range, nonlinear runs of a small lean", "v_w < v < v_c (linear)", "no speed decays",
-            "differs", f"lean {LEAN} rad")
-    else:
-        ok = abs(non[0] - bm["weave"]) <= grid and abs(non[1] - bm["capsize"]) <= grid
-        add("Self-stable speed range, nonlinear runs of a small lean",
-            f"{bm['weave']:.3f} < v < {bm['capsize']:.3f} m/s (linear)",
-            f"the lean dies out for {non[0]:.2f} <= v <= {non[1]:.2f} m/s on a grid of {grid:.2f} m/s",
-            "confirmed" if ok else "differs",
-            f"lean {LEAN} rad; decays = late |lean| below half the initial; ends within one grid step "
-            "of the linear range" + (f" (on the same grid the eigenvalues give {lin[0]:.2f} to {lin[1]:.2f} m/s)"
-                                     if lin else ""))
+    t_end = s["stability_t"]
+    resolved = [r for r in s["stability"] if abs(r["max_real_eig"]) * t_end >= 3]
+    agree = [r for r in resolved if (r["verdict"] == "decays") == (r["max_real_eig"] < 0)]
+    slow = [r["speed"] for r in s["stability"] if abs(r["max_real_eig"]) * t_end < 3]
+    add("Self-stable speed range, nonlinear runs of a small lean",
+        f"{bm['weave']:.3f} < v < {bm['capsize']:.3f} m/s (linear)",
+        (f"the lean dies out for {non[0]:.2f} <= v <= {non[1]:.2f} m/s" if non else "no speed decays")
+        + f"; {len(agree)} of {len(resolved)} resolved speeds agree with the eigenvalues' sign",
+        "confirmed" if resolved and len(agree) == len(resolved) else "differs",
+        f"lean {LEAN} rad, t = {t_end:g} s; decays = late /lean/ below half the initial; a speed is resolved "
+        "when /max Re lambda/ t >= 3" + (f"; unresolved (too slow to tell): " + ", ".join(f"{v:.2f}" for v in slow)
+                                         if slow else "")
+        + (f"; the eigenvalues on the same grid: {lin[0]:.2f} to {lin[1]:.2f} m/s" if lin else ""))
     drifts = [r["energy_drift"] for r in s["stability"]]
     cons = [r["constraint_violation"] for r in s["stability"]]
     add("Energy is conserved, the front wheel stays on the ground (nonlinear runs)", "conservative system",
@@ -493,15 +500,20 @@ def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
     evidence = "; ".join(f"{n}: {m['stayed_up']}/{m['points']} stayed up, MEGNO median {m['megno_median_up']:.2f}, "
                          f"max {m['megno_max_up']:.2f}, {m['above_threshold']} above {MEGNO_CHAOTIC:g}"
                          for n, m in meg.items())
+    followed = [c for c in s["candidates"] if not c["fell"]]
     if found:
         best = max(found, key=lambda c: c["lambda"])
         measured = (f"chaotic motions found: {len(found)} confirmed, e.g. {best['map']} at {best['point']}: "
-                    f"lambda = {best['lambda']:.3f} +/- {best['error']:.3f}")
+                    f"lambda = {best['lambda']:.3f} +/- {best['error']:.3f}, MEGNO {best['megno_long']:.1f}")
         verdict = "found"
     else:
-        measured = (f"no chaotic motion found: {len(s['candidates'])} candidate(s) above MEGNO {MEGNO_CHAOTIC:g}, "
-                    "none confirmed by a longer run" if s["candidates"] else
-                    f"no bounded motion with MEGNO above {MEGNO_CHAOTIC:g}")
+        measured = (f"no chaotic motion found: {sum(m['above_threshold'] for m in meg.values())} bounded map point(s) above "
+                    f"MEGNO {MEGNO_CHAOTIC:g}; the {len(s['candidates'])} most chaotic-looking bounded motions, "
+                    f"followed further, give MEGNO "
+                    + ", ".join(f"{c['megno_long']:.2f}" for c in followed)
+                    + " and lambda " + ", ".join(f"{c['lambda']:.4f} +/- {c['error']:.4f}" for c in followed)
+                    + (f" ({len(s['candidates']) - len(followed)} fell when followed)"
+                       if len(followed) < len(s["candidates"]) else ""))
         verdict = "not found"
     add("Conjecture: an idealized bicycle with an asymmetric mass distribution is chaotic (paper, conclusion)",
         "conjecture", measured, verdict, evidence)
@@ -523,13 +535,17 @@ def _report(s: dict[str, Any]) -> str:
               f"MEGNO <Y> of each run (tol 1e-10, horizon {r['horizons']['map_t']:g} s): about 2 for regular "
               "motion with a shearing neighbourhood, towards 0 for motion attracted to a steady one (the "
               "self-stable bicycle), growing like lambda t / 2 for chaotic motion. A bounded run above "
-              f"{s['megno_threshold']:g} is a candidate; it counts as chaotic only if a maximal-exponent run of "
-              f"{r['horizons']['confirm_t']:g} s stays up and gives lambda above three batch-means errors.", ""]
+              f"{s['megno_threshold']:g} would be a candidate; the bounded motions with the largest MEGNO are "
+              f"followed to {r['horizons']['confirm_t']:g} s, and one counts as chaotic only if it stays up, its "
+              "MEGNO exceeds the threshold and its maximal exponent is more than three batch-means errors above "
+              "zero.", ""]
     if s["candidates"]:
-        lines += ["| map | point | MEGNO | lambda (long run) | chaotic |", "|---|---|---|---|---|"]
+        lines += ["The bounded motions with the largest MEGNO, followed further:", "",
+                  "| map | point | MEGNO (map) | MEGNO (long run) | lambda (long run) | chaotic |",
+                  "|---|---|---|---|---|---|"]
         for c in s["candidates"]:
-            lines.append(f"| {c['map']} | {c['point']} | {c['megno']:.2f} | {c['lambda']:.4f} +/- {c['error']:.4f}"
-                         f"{' (fell)' if c['fell'] else ''} | {c['chaotic']} |")
+            lines.append(f"| {c['map']} | {c['point']} | {c['megno']:.2f} | {c['megno_long']:.2f} | "
+                         f"{c['lambda']:.4f} +/- {c['error']:.4f}{' (fell)' if c['fell'] else ''} | {c['chaotic']} |")
     lines += ["", "## Settings", "", "- horizons: " + ", ".join(f"{k} = {v}" for k, v in r["horizons"].items()),
               f"- pannier (mass, x, y, z): {tuple(s['pannier'])}, offset of the asymmetric bicycle {s['offset']} m",
               "- time per task (s): " + ", ".join(f"{k}: {v:.1f}" for k, v in r["seconds_per_task"].items())]
