@@ -113,9 +113,9 @@ def test_compiled_run_agrees_with_scipy_run():
 
 def test_self_stable_lean_dies_out_as_the_linearisation_predicts():
     """At 5 m/s, inside the self-stable range (4.29 to 6.02 m/s; Meijaard et al. 2007), a lean
-    of 1e-4 rad evolves as ``expm(J t) z0`` of the linearisation (relative error O(1e-4),
-    the next order of the amplitude) and dies out at the rate of its least-damped eigenvalue
-    (the capsize mode, -0.32 /s at 5 m/s)."""
+    of 1e-4 rad evolves as ``expm(J t) z0`` of the linearisation (to 1e-5 of the lean) and dies out at the rate of its least-damped eigenvalue
+    (the capsize mode, -0.32 /s at 5 m/s).  Measured: 1.1e-7 of the lean (the first nonlinear
+    terms are cubic), and a late rate of -0.32282 /s against -0.32287."""
     bike = Bicycle()
     v, eps = 5.0, 1e-4
     ds = simulate(bike, bike.upright(v, roll=eps), 10.0, dt=0.05)
@@ -123,14 +123,14 @@ def test_self_stable_lean_dies_out_as_the_linearisation_predicts():
     z0 = np.array([eps, 0.0, 0.0, 0.0])
     lin = np.array([expm(J * t) @ z0 for t in ds.t.values])
     roll, steer = ds["roll"].values, ds["steer"].values
-    assert np.max(np.abs(roll - lin[:, 0])) <= 1e-3 * eps
-    assert np.max(np.abs(steer - lin[:, 1])) <= 1e-3 * eps
+    assert np.max(np.abs(roll - lin[:, 0])) <= 1e-5 * eps
+    assert np.max(np.abs(steer - lin[:, 1])) <= 1e-5 * eps
     lam = bike.eigenvalues(v)
     slowest = float(lam[-1].real)
     assert -0.4 < slowest < 0          # the benchmark's capsize mode at 5 m/s
     late = ds.t.values >= 5
     rate = np.polyfit(ds.t.values[late], np.log(np.abs(roll[late])), 1)[0]
-    assert rate == pytest.approx(slowest, rel=0.05)
+    assert rate == pytest.approx(slowest, rel=5e-3)
     assert ds.attrs["toppled"] == 0
 
 

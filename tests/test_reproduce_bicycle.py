@@ -31,6 +31,15 @@ def _map(megno, toppled):
                       coords={"speed": [1.0, 2.0], "mass1.y": [-0.1, 0.1]})
 
 
+def test_candidates_share_the_limit_over_the_maps():
+    """With several maps each map's largest bounded MEGNO comes first, so a limit of 2 takes
+    one from each map even when one map holds all the largest values."""
+    a = _map([[30.0, 40.0], [50.0, 60.0]], [[0, 0], [0, 0]])
+    b = _map([[1.0, 2.0], [3.0, 4.0]], [[0, 0], [0, 0]])
+    c = rb.candidates({"a": a, "b": b}, limit=2)
+    assert sorted((x["map"], x["megno"]) for x in c) == [("a", 60.0), ("b", 4.0)]
+
+
 def test_candidates_are_the_bounded_points_with_the_largest_megno():
     """Candidates are map points that stayed up, largest MEGNO first (fallen points with a
     large MEGNO are not), at most `limit`, flagged when above the threshold."""
@@ -70,10 +79,14 @@ def test_conjecture_verdict_follows_the_confirmed_candidates():
     weak = {"map": "speed_offset", "point": {"speed": 1.0}, "megno": 20.0, "above": True, "lambda": 0.01,
             "error": 0.01, "megno_long": 2.1, "fell": False, "chaotic": False}
     row = [r for r in rb._claims(_summary([weak])) if r["claim"].startswith("Conjecture")][0]
-    assert row["verdict"] == "not found" and "give MEGNO 2.10" in row["measured"]
+    assert row["verdict"] == "not found" and "MEGNO 2.10" in row["measured"]
     strong = {**weak, "lambda": 0.2, "error": 0.01, "megno_long": 40.0, "chaotic": True}
     row = [r for r in rb._claims(_summary([weak, strong])) if r["claim"].startswith("Conjecture")][0]
     assert row["verdict"] == "found" and "0.200" in row["measured"]
+    sym = {**strong, "symmetric": True}
+    rows = rb._claims(_summary([weak, sym]))
+    assert [r["verdict"] for r in rows if r["claim"].startswith("Conjecture")] == ["not found"]
+    assert [r["verdict"] for r in rows if r["claim"].startswith("Chaos without asymmetry")] == ["found"]
     wrong_sign = _summary([])
     wrong_sign["stability"][0]["verdict"] = "decays"          # 4.0 m/s: the eigenvalues say unstable
     row = [r for r in rb._claims(wrong_sign) if r["claim"].startswith("Self-stable")][0]

@@ -187,20 +187,31 @@ def conjecture_maps(h: BicycleHorizons, root: Path, progress: bool = False) -> d
 
 
 def candidates(maps: dict[str, Any], limit: int) -> list[dict[str, Any]]:
-    """The bounded motions (map points that stayed up) with the largest MEGNO, largest first
-    (at most ``limit``): the most chaotic-looking motions, followed further by :func:`confirm`.
-    ``above`` says whether the MEGNO exceeds :data:`MEGNO_CHAOTIC`."""
-    out = []
+    """The bounded motions (map points that stayed up) with the largest MEGNO: at most
+    ``limit`` in all, shared out over the maps (each map's largest first, so every map is
+    represented), then ordered by MEGNO: the most chaotic-looking motions, followed further by
+    :func:`confirm`.  ``above`` says whether the MEGNO exceeds :data:`MEGNO_CHAOTIC`."""
+    per_map: list[list[dict[str, Any]]] = []
     for name, ds in maps.items():
         meg = np.asarray(ds["megno"].values)
         up = np.asarray(ds["toppled"].values) == 0
         dims = list(ds["megno"].dims)
+        rows = []
         for idx in np.argwhere(up & np.isfinite(meg)):
             point = {d: float(ds[d].values[i]) for d, i in zip(dims, idx)}
             m = float(meg[tuple(idx)])
-            out.append({"map": name, "point": point, "megno": m, "above": bool(m > MEGNO_CHAOTIC)})
+            rows.append({"map": name, "point": point, "megno": m, "above": bool(m > MEGNO_CHAOTIC)})
+        rows.sort(key=lambda r: -r["megno"])
+        per_map.append(rows)
+    out: list[dict[str, Any]] = []
+    rank = 0
+    while len(out) < limit and any(rank < len(r) for r in per_map):
+        for rows in per_map:
+            if rank < len(rows) and len(out) < limit:
+                out.append(rows[rank])
+        rank += 1
     out.sort(key=lambda r: -r["megno"])
-    return out[:limit]
+    return out
 
 
 def confirm(candidate: dict[str, Any], t_end: float) -> dict[str, Any]:
@@ -217,6 +228,7 @@ def confirm(candidate: dict[str, Any], t_end: float) -> dict[str, Any]:
     iv = indicator_values(bike, y0, t_end, tol=1e-10)
     fell = bool(r.attrs.get("toppled", 0)) or bool(iv["toppled"])
     return {**candidate, "lambda": lam, "error": err, "megno_long": float(iv["megno"]), "fell": fell,
+            "symmetric": bool(bike.symmetric),
             "chaotic": bool(not fell and iv["megno"] > MEGNO_CHAOTIC and lam > 3 * err)}
 
 
@@ -233,7 +245,8 @@ def _point_state(candidate: dict[str, Any]) -> tuple[Any, np.ndarray]:
 #: the motions whose full Lyapunov spectra the report gives
 SPECTRUM_CASES = {
     "symmetric, 5 m/s, lean 0.05": ("symmetric", 5.0, 0.05, 0.0),
-    "symmetric, 5 m/s, lean 0.2, steer 0.2": ("symmetric", 5.0, 0.2, 0.2),
+    "symmetric, 5 m/s, lean 0.496, steer 0.548 (a chaotic motion of the maps)":
+        ("symmetric", 5.0, 0.4956521739130434, 0.5478260869565218),
     "asymmetric, 5 m/s, upright": ("asymmetric", 5.0, 0.0, 0.0),
 }
 
@@ -476,7 +489,7 @@ def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
         + f"; {len(agree)} of {len(resolved)} resolved speeds agree with the eigenvalues' sign",
         "confirmed" if resolved and len(agree) == len(resolved) else "differs",
         f"lean {LEAN} rad, t = {t_end:g} s; decays = late /lean/ below half the initial; a speed is resolved "
-        "when /max Re lambda/ t >= 3" + (f"; unresolved (too slow to tell): " + ", ".join(f"{v:.2f}" for v in slow)
+        "when /max Re lambda/ t >= 3" + ("; unresolved (too slow to tell): " + ", ".join(f"{v:.2f}" for v in slow)
                                          if slow else "")
         + (f"; the eigenvalues on the same grid: {lin[0]:.2f} to {lin[1]:.2f} m/s" if lin else ""))
     drifts = [r["energy_drift"] for r in s["stability"]]
@@ -495,28 +508,34 @@ def _claims(s: dict[str, Any]) -> list[dict[str, str]]:
             + (" (fell)" if sp["toppled"] else ""),
             "unpaired" if unpaired else "paired",
             f"T = {sp['t_end']:g}; pair sums " + ", ".join(f"{x:+.3f}" for x in ps) + " (3 errors + 1e-3)")
-    found = [c for c in s["candidates"] if c["chaotic"]]
     meg = s["maps"]
     evidence = "; ".join(f"{n}: {m['stayed_up']}/{m['points']} stayed up, MEGNO median {m['megno_median_up']:.2f}, "
                          f"max {m['megno_max_up']:.2f}, {m['above_threshold']} above {MEGNO_CHAOTIC:g}"
                          for n, m in meg.items())
-    followed = [c for c in s["candidates"] if not c["fell"]]
-    if found:
-        best = max(found, key=lambda c: c["lambda"])
-        measured = (f"chaotic motions found: {len(found)} confirmed, e.g. {best['map']} at {best['point']}: "
-                    f"lambda = {best['lambda']:.3f} +/- {best['error']:.3f}, MEGNO {best['megno_long']:.1f}")
-        verdict = "found"
-    else:
-        measured = (f"no chaotic motion found: {sum(m['above_threshold'] for m in meg.values())} bounded map point(s) above "
-                    f"MEGNO {MEGNO_CHAOTIC:g}; the {len(s['candidates'])} most chaotic-looking bounded motions, "
-                    f"followed further, give MEGNO "
-                    + ", ".join(f"{c['megno_long']:.2f}" for c in followed)
-                    + " and lambda " + ", ".join(f"{c['lambda']:.4f} +/- {c['error']:.4f}" for c in followed)
-                    + (f" ({len(s['candidates']) - len(followed)} fell when followed)"
-                       if len(followed) < len(s["candidates"]) else ""))
-        verdict = "not found"
-    add("Conjecture: an idealized bicycle with an asymmetric mass distribution is chaotic (paper, conclusion)",
-        "conjecture", measured, verdict, evidence)
+    for symmetric in (False, True):
+        mine = [c for c in s["candidates"] if c.get("symmetric", False) == symmetric]
+        found = [c for c in mine if c["chaotic"]]
+        if found:
+            best = max(found, key=lambda c: c["megno_long"])
+            measured = (f"{len(found)} of the {len(mine)} followed motions are chaotic, e.g. {best['map']} at "
+                        + ", ".join(f"{k} = {v:.4g}" for k, v in best["point"].items())
+                        + f": lambda = {best['lambda']:.3f} +/- {best['error']:.3f}, MEGNO {best['megno_long']:.0f}")
+            verdict = "found"
+        else:
+            measured = (f"none of the {len(mine)} followed motions is chaotic: MEGNO "
+                        + ", ".join(f"{c['megno_long']:.2f}" for c in mine if not c["fell"])
+                        + "; lambda " + ", ".join(f"{c['lambda']:.4f} +/- {c['error']:.4f}" for c in mine
+                                                  if not c["fell"])
+                        + (f" ({sum(c['fell'] for c in mine)} fell when followed)" if any(c["fell"] for c in mine)
+                           else ""))
+            verdict = "not found"
+        if symmetric:
+            add("Chaos without asymmetry: the symmetric bicycle (pannier on the plane of symmetry)",
+                "the can: symmetric = integrable, regular", measured, verdict,
+                "same rule; a symmetric bicycle is not integrable (nonholonomic, no first integral besides energy)")
+        else:
+            add("Conjecture: an idealized bicycle with an asymmetric mass distribution is chaotic (paper, conclusion)",
+                "conjecture", measured, verdict, evidence)
     return rows
 
 
