@@ -228,7 +228,6 @@ def confirm(candidate: dict[str, Any], t_end: float) -> dict[str, Any]:
     iv = indicator_values(bike, y0, t_end, tol=1e-10)
     fell = bool(r.attrs.get("toppled", 0)) or bool(iv["toppled"])
     return {**candidate, "lambda": lam, "error": err, "megno_long": float(iv["megno"]), "fell": fell,
-            "symmetric": bool(bike.symmetric),
             "chaotic": bool(not fell and iv["megno"] > MEGNO_CHAOTIC and lam > 3 * err)}
 
 
@@ -399,6 +398,8 @@ def reproduce_bicycle(out: str | Path = "paper", *, quick: bool = False, progres
     cands = candidates(maps, hz.confirm_max)
     confirmed = timed("confirm", lambda: [cache.json("bike-confirm", [c, hz.confirm_t],
                                                      lambda c=c: confirm(c, hz.confirm_t))[0] for c in cands])
+    for c in confirmed:  # which bicycle: the pannier on the plane of symmetry or off it
+        c["symmetric"] = bool(_point_state(c)[0].symmetric)
     bar.close()
 
     files: list[str] = []
