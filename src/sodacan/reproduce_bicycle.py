@@ -400,6 +400,8 @@ def reproduce_bicycle(out: str | Path = "paper", *, quick: bool = False, progres
                                                      lambda c=c: confirm(c, hz.confirm_t))[0] for c in cands])
     for c in confirmed:  # which bicycle: the pannier on the plane of symmetry or off it
         c["symmetric"] = bool(_point_state(c)[0].symmetric)
+        for k in ("lambda", "error", "megno_long"):  # NaN comes back from the JSON cache as null
+            c[k] = math.nan if c[k] is None else float(c[k])
     bar.close()
 
     files: list[str] = []
