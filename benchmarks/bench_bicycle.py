@@ -2,7 +2,7 @@
 
     python benchmarks/bench_bicycle.py [--repeat 3] [--t-end 10]
 
-A t = 10 run of the benchmark bicycle and of the bicycle with a 10 kg pannier 0.2 m to the
+A t = 10 run of the benchmark bicycle and of the bicycle with a 10 kg pannier 13 mm to the
 right, from 4.6 m/s with 0.2 rad of lean (tol 1e-12), through
 
 * the compiled engine (``sodacan.simulate``, DOP853 in numba; the engine is compiled or
