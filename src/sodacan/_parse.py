@@ -66,15 +66,17 @@ def parse_state(text: str, names: tuple[str, ...] = ("psi", "psi_dot", "phi", "p
     return tuple(parse_number(p) for p in parts)
 
 
-def parse_mass(text: str, symbols: dict[str, float]) -> tuple[float, float, float, float]:
+def parse_mass(text: str, symbols: dict[str, float], example: str = "0.3@R,0,0") -> tuple[float, float, float, float]:
     """``MASS@X,Y,Z`` (e.g. ``0.3@R,0,0`` or ``0.05@0,0,-H``) as ``(mass, x, y, z)``; the
-    numbers may use ``pi`` and the given ``symbols`` (e.g. the can's ``R`` and ``H``)."""
+    numbers may use ``pi`` and the given ``symbols`` (e.g. the can's ``R`` and ``H``);
+    ``example`` is shown when the text is not of that form."""
     mass, at, where = text.partition("@")
     coords = where.split(",")
     if not at or len(coords) != 3:
-        raise ValueError(f"--mass {text!r}: expected MASS@X,Y,Z, e.g. 0.3@R,0,0")
+        raise ValueError(f"--mass {text!r}: expected MASS@X,Y,Z, e.g. {example}")
     try:
         values = (parse_number(mass, symbols), *(parse_number(c, symbols) for c in coords))
     except ValueError as err:
         raise ValueError(f"--mass {text!r}: {err}") from None
     return values  # type: ignore[return-value]
+

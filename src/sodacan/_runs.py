@@ -22,9 +22,12 @@ import warnings as _warnings
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
-__all__ = ["InputError", "Warn", "stderr_warning", "option_name", "number", "resolve_model", "positive", "tolerance",
+from ._words import event_words
+
+__all__ = ["InputError", "Warn", "stderr_warning", "option_name", "param_option", "param_texts", "base_case",
+           "number", "resolve_model", "positive", "tolerance",
            "check_run", "warn_topple", "RunRequest", "run_request", "run_simulate", "simulate_summary",
-           "run_sensitivity"]
+           "run_sensitivity", "event_words", "diagnostics", "check_quad", "check_before_events"]
 
 Warn = Callable[[str], None]
 
@@ -43,47 +46,137 @@ def option_name(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
+#: models whose parameters each have an option of their own (``--m-o``); the others' are
+#: ``--param NAME=VALUE``
+OWN_PARAM_OPTIONS = ("can",)
+
+
+def param_option(model: Any, name: str) -> str:
+    """How the command line spells the option of a parameter: ``--m-o`` (the can) or
+    ``--param m_B`` (the bicycle)."""
+    return option_name(name) if model.name in OWN_PARAM_OPTIONS else f"--param {name}"
+
+
+def param_texts(texts: Sequence[str] | None, option: str = "--param") -> dict[str, str]:
+    """``--param NAME=VALUE`` options as ``{name: value text}`` (each name once)."""
+    out: dict[str, str] = {}
+    for text in texts or ():
+        name, eq, value = text.partition("=")
+        name = name.strip()
+        if not eq or not name:
+            raise InputError(f"{option} {text!r}: expected NAME=VALUE, e.g. {option} m_B=90")
+        if name in out:
+            raise InputError(f"{option} {name} given twice")
+        out[name] = value
+    return out
+
+
+def base_case(case: str | None, model: str | None = None) -> Any:
+    """The preset a run starts from: ``case`` (its model must be ``model`` if that is given),
+    else the model's default preset (the can's, ``fig3``, if neither is given)."""
+    from .cases import DEFAULT_CASES, case as get_case, default_case, presets
+
+    if model is not None:
+        model = model.strip().lower()
+        if model not in DEFAULT_CASES:
+            raise ValueError(f"--model {model!r}: choose one of {', '.join(DEFAULT_CASES)}")
+    if not case:
+        return default_case(model or "can")
+    base = get_case(case)
+    if model is not None and base.model.name != model:
+        raise ValueError(f"--case {case} is a preset of the {base.model.name}, not of the {model}; the {model}'s: "
+                         f"{', '.join(presets(model))}")
+    return base
+
+
+def _numbers(texts: Mapping[str, str | None], spell: Callable[[str], str]) -> dict[str, float]:
+    """The given (not ``None``) option texts as numbers, errors naming the option."""
+    from ._parse import parse_number
+
+    out = {}
+    for name, text in texts.items():
+        if text is not None:
+            try:
+                out[name] = parse_number(text)
+            except ValueError as err:
+                raise ValueError(f"{spell(name)}: {err}") from None
+    return out
+
+
+def check_before_events(model: Any, values: Mapping[str, float], subject: Callable[[str, float], str]) -> None:
+    """``ValueError`` if a state component in ``values`` is at or past a terminal event of the
+    model (the bicycle leaning pi/3 or more has fallen): no run can start there.
+    ``subject(name, value)`` says where the value came from (``--roll 1.5``)."""
+    for ev in model.events():
+        name = model.state_names[ev.component]
+        v = values.get(name)
+        if v is not None and ev.terminal and ev.direction and (v - ev.value) * ev.direction >= 0:
+            raise ValueError(f"{subject(name, v)} is at or past the {model.name}'s '{ev.name}' at "
+                             f"{name} = {ev.value:+.6g}, where its runs end; start within it")
+
+
 def resolve_model(case: str | None, params: Mapping[str, str | None], state0: str | None,
                   t_end: str | None = None, *, masses: Sequence[str] | None = None, table: str | None = None,
+                  model: str | None = None, initial: Mapping[str, str | None] | None = None,
                   warn: Warn = stderr_warning) -> tuple[Any, tuple[float, ...], float]:
     """The model, initial state and horizon from a case and explicit options.
 
-    ``params`` maps parameter names of the case's model (``model.param_names()``) to their
-    text (``None``: keep the case's value); an unknown name is an :class:`InputError`.
-    ``masses`` (``MASS@X,Y,Z``) are added to the case's masses; their coordinates may use
-    the body's ``R`` and ``H`` (after the explicit values).
+    ``model`` names the body (``can`` or ``bicycle``; default: the case's, else the can);
+    the case defaults to the model's (:data:`sodacan.cases.DEFAULT_CASES`).  ``params``
+    maps parameter names of the model (``model.param_names()``) to their text (``None``:
+    keep the case's value); an unknown name is an :class:`InputError`.  ``masses``
+    (``MASS@X,Y,Z``) are added to the case's masses, after the parameters named by the case's
+    model; their coordinates may use the body's ``R`` and ``H`` (after the explicit values),
+    and the parameters of the added masses (``mass1.y``) apply after them.  ``initial``
+    maps initial conditions (``model.initial_names()``: the bicycle's ``speed, roll, steer,
+    roll_rate, steer_rate``) to their text: they change ``state0`` if it is given, else the
+    case's initial conditions, by :meth:`~sodacan.model.base.Model.with_initial` on the
+    final model (so the bicycle's pitch fits its geometry).
     """
     from ._parse import parse_mass, parse_number, parse_state
-    from .cases import case as get_case
 
     try:
-        base = get_case(case) if case else get_case("fig3")
-        known = base.can.param_names()
-        changes: dict[str, Any] = {}
-        for name, text in params.items():
-            if name not in known:
-                raise ValueError(f"unknown parameter {name!r}; the {base.can.name} has {', '.join(known)}")
-            if text is not None:
-                try:
-                    changes[name] = parse_number(text)
-                except ValueError as err:
-                    raise ValueError(f"{option_name(name)}: {err}") from None
+        base = base_case(case, model)
+        body = base.model
+        spell = lambda name: param_option(body, name)  # noqa: E731
+        known = body.param_names()
+        values = _numbers(params, spell)
+        first = {k: v for k, v in values.items() if k in known}
         if table is not None:
-            changes["table"] = table.strip().lower()
+            first["table"] = table.strip().lower()
         with _warnings.catch_warnings(record=True) as caught:
             _warnings.simplefilter("always")
-            model = base.can.replace(**changes)
+            body = body.replace(**first)
             if masses:
-                symbols = {k: getattr(model, k) for k in ("R", "H") if hasattr(model, k)}
-                model = model.replace(masses=model.masses + tuple(parse_mass(t, symbols) for t in masses))
+                symbols = {k: getattr(body, k) for k in ("R", "H") if hasattr(body, k)}
+                example = "0.3@R,0,0" if symbols else "10@0.3,0.2,-0.5"
+                body = body.replace(masses=body.masses + tuple(parse_mass(t, symbols, example) for t in masses))
+            wrong = [n for n in params if n not in body.param_names()]
+            if wrong:
+                raise ValueError(f"{spell(wrong[0])}: unknown parameter {wrong[0]!r}; the {body.name} has "
+                                 f"{', '.join(body.param_names())}")
+            later = {k: v for k, v in values.items() if k not in known}
+            if later:
+                body = body.replace(**later)
         for w in caught:
             warn(str(w.message))
-        y0 = parse_state(state0, model.state_names) if state0 is not None else base.state0
-        model.check_state(y0)
+        changes = _numbers(initial or {}, option_name)
+        wrong = [n for n in changes if n not in body.initial_names()]
+        if wrong:
+            raise ValueError(f"{option_name(wrong[0])} is not an initial condition of the {body.name}")
+        check_before_events(body, changes, lambda name, v: f"{option_name(name)} {v:.6g}")
+        if state0 is not None:
+            y0 = parse_state(state0, body.state_names)
+            check_before_events(body, dict(zip(body.state_names, y0)), lambda name, v: f"--state0: {name} = {v:.6g}")
+            if changes:
+                y0 = tuple(body.with_initial(y0, changes))
+        else:
+            y0 = base.state_for(body, changes)
+        body.check_state(y0)
         import numpy as np
 
         with np.errstate(all="ignore"):
-            energy = float(model.energy(y0))
+            energy = float(body.energy(y0))
         if not math.isfinite(energy):
             raise ValueError(f"the energy of the initial state is not finite ({energy}): rates too large")
         horizon = base.t_end
@@ -96,7 +189,7 @@ def resolve_model(case: str | None, params: Mapping[str, str | None], state0: st
             raise ValueError(f"--t-end must be positive, got {horizon}")
     except ValueError as err:
         raise InputError(str(err)) from None
-    return model, tuple(float(v) for v in y0), float(horizon)
+    return body, tuple(float(v) for v in y0), float(horizon)
 
 
 def number(name: str, text: str) -> float:
@@ -173,12 +266,15 @@ class RunRequest:
 
 def run_request(case: str | None, params: Mapping[str, str | None], *, state0: str | None = None,
                 t_end: str | None = None, dt: str | None = None, tol: str | None = None,
-                masses: Sequence[str] | None = None, table: str | None = None, engine: str = "dop853",
+                masses: Sequence[str] | None = None, table: str | None = None, model: str | None = None,
+                initial: Mapping[str, str | None] | None = None, engine: str = "dop853",
                 precision: str = "double", warn: Warn = stderr_warning) -> RunRequest:
-    """Validate the options of ``sodacan simulate`` / ``sensitivity`` (or the API's query)."""
+    """Validate the options of ``sodacan simulate`` / ``sensitivity`` (or the API's query);
+    ``model`` and ``initial`` as :func:`resolve_model`."""
     from .engine.simulate import DEFAULT_TOL, ENGINES, PRECISIONS
 
-    model, y0, horizon = resolve_model(case, params, state0, t_end, masses=masses, table=table, warn=warn)
+    body, y0, horizon = resolve_model(case, params, state0, t_end, masses=masses, table=table, model=model,
+                                      initial=initial, warn=warn)
     step = positive("--dt", dt, 0.01)
     precision = precision.strip().lower()
     if precision not in PRECISIONS:
@@ -186,6 +282,7 @@ def run_request(case: str | None, params: Mapping[str, str | None], *, state0: s
     if precision == "quad":
         from .engine.precise import QUAD_TOL, QUAD_TOL_MAX, PrecisionUnavailable, heyoka
 
+        check_quad(body)
         tol_value = positive("--tol", tol, QUAD_TOL)
         if not QUAD_TOL <= tol_value <= QUAD_TOL_MAX:
             raise InputError(f"--tol must be in [{QUAD_TOL:.3g}, {QUAD_TOL_MAX:g}] with --precision quad, "
@@ -203,7 +300,24 @@ def run_request(case: str | None, params: Mapping[str, str | None], *, state0: s
     if step > horizon:
         raise InputError(f"--dt {step} is larger than --t-end {horizon}")
     check_run(horizon, step, tol_value if precision == "double" else DEFAULT_TOL)
-    return RunRequest(model, y0, horizon, step, tol_value, engine, precision)
+    return RunRequest(body, y0, horizon, step, tol_value, engine, precision)
+
+
+def check_quad(model: Any, what: str = "--precision quad") -> None:
+    """:class:`InputError` unless the quad-precision engine can integrate ``model`` (it compiles
+    equations ``M(q) q_ddot = f``; the bicycle's nonholonomic ones are not of that form)."""
+    from .engine.precise import check_quad_model
+
+    try:
+        check_quad_model(model)
+    except ValueError:
+        raise InputError(f"{what} is not available for the {model.name}: the quad-precision engine compiles "
+                         f"equations M(q) q_ddot = f, and the {model.name}'s are not of that form") from None
+
+
+#: what may have stopped a run before its first output step, by model
+STUCK_HINTS = {"can": "extreme parameters, or phi near 0?",
+               "bicycle": "extreme parameters or speeds, or the steer near +-pi/2?"}
 
 
 def run_simulate(req: RunRequest, warn: Warn = stderr_warning) -> tuple[Any, float]:
@@ -222,7 +336,8 @@ def run_simulate(req: RunRequest, warn: Warn = stderr_warning) -> tuple[Any, flo
     if a["status"] < 0:
         if ds.t.size < 2:  # not one output step: nothing worth writing
             raise InputError(f"cannot integrate from this state: {a['message']} before t = {req.dt:g} "
-                             f"({a['steps']} steps, {a['rejected']} rejected; extreme parameters, or phi near 0?)")
+                             f"({a['steps']} steps, {a['rejected']} rejected; "
+                             f"{STUCK_HINTS.get(req.model.name, 'extreme parameters or initial state?')})")
         warn(f"the run stopped at t = {a['t_final']:.6g} before --t-end {req.t_end:g}: {a['message']}")
     return ds, seconds
 
@@ -230,6 +345,16 @@ def run_simulate(req: RunRequest, warn: Warn = stderr_warning) -> tuple[Any, flo
 def _known(v: Any) -> Any:
     """The scipy engine does not count steps: -1 / NaN mean "not known" (None)."""
     return None if v is None or (isinstance(v, (int, float)) and (v < 0 or v != v)) else v
+
+
+#: checks a model records in its results besides the energy drift (``Model.diagnostics``)
+DIAGNOSTICS = ("constraint_violation",)
+
+
+def diagnostics(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """The model's diagnostics among a result's attributes (the bicycle's
+    ``constraint_violation``; none for the can)."""
+    return {k: float(attrs[k]) for k in DIAGNOSTICS if k in attrs}
 
 
 def simulate_summary(ds: Any, req: RunRequest, seconds: float) -> dict[str, Any]:
@@ -242,7 +367,7 @@ def simulate_summary(ds: Any, req: RunRequest, seconds: float) -> dict[str, Any]
                "t_final": a["t_final"], **counts, "final_state": final, "E0": a["E0"], "E_star": a.get("E_star"),
                "phi_star": a.get("phi_star"), "tol": req.tol, "engine": a["engine"], "precision": req.precision,
                "seconds": seconds, "model": model.spec(), "parameters": model.params(), "state0": list(req.state0),
-               "status": a["status"], "message": a["message"]}
+               "status": a["status"], "message": a["message"], **diagnostics(a)}
     if req.precision == "quad":
         summary["final_state_quad"] = list(a["final_state_quad"])
     return summary
@@ -261,5 +386,8 @@ def run_sensitivity(req: RunRequest, warn: Warn = stderr_warning,
     if ds.attrs["status"] < 0:
         warn(f"the run stopped at t = {float(ds.t[-1]):.6g} before --t-end {req.t_end:g}: {ds.attrs['message']}")
     report = growth_report(ds)
+    import numpy as np
+
+    report.update(req.model.diagnostics(np.stack([ds[n].values for n in req.model.state_names], axis=-1)))
     report["seconds"] = time.perf_counter() - t0
     return ds, report

@@ -16,10 +16,13 @@ imported lazily (Agg backend); figures are saved atomically.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+
+from .._words import result_event_words
 
 __all__ = ["plot_map", "plot_section", "MapPlotError", "PLOTTABLE", "DEFAULT_VARIABLES"]
 
@@ -42,11 +45,39 @@ _LABELS = {
     "t_topple": "time of toppling", "t_final": "averaging time", "steps": "integrator steps",
     "t_stop": "time of the early verdict (blank: ran to the end)",
 }
+_LABELS.update({  # the bicycle's initial conditions and Table 1 names that are not of the form X_Y
+    "speed": r"speed $v(0)$ (m/s)", "roll": r"lean $\phi(0)$ (rad)", "steer": r"steer $\delta(0)$ (rad)",
+    "roll_rate": r"lean rate $\dot\phi(0)$ (rad/s)", "steer_rate": r"steer rate $\dot\delta(0)$ (rad/s)",
+    "w": r"wheelbase $w$ (m)", "c": r"trail $c$ (m)", "lam": r"steer axis tilt $\lambda$ (rad)",
+})
 _CMAPS = {"max_exponent": "magma", "megno": "viridis", "megno_y": "viridis", "fli": "viridis",
           "energy_drift": "cividis", "E0": "cividis", "t_topple": "cividis", "t_final": "cividis", "steps": "cividis",
           "t_stop": "cividis"}
 _STATE_LABELS = {"psi": r"$\psi$", "psi_dot": r"$\dot\psi$", "phi": r"$\phi$", "phi_dot": r"$\dot\phi$",
                  "theta": r"$\theta$", "theta_dot": r"$\dot\theta$"}
+
+
+def _label(name: str) -> str:
+    """The axis label of a variable, parameter or initial condition (Table 1's ``m_B`` as
+    ``$m_{B}$``; a name without a label as itself)."""
+    if name in _LABELS:
+        return _LABELS[name]
+    m = re.fullmatch(r"([A-Za-z])_([A-Za-z]+)", name)
+    return rf"${m[1]}_{{{m[2]}}}$" if m else name
+
+
+def _state_label(name: str) -> str:
+    """A state component in a section's axes: the can's as symbols, others as words."""
+    return _STATE_LABELS.get(name, name.replace("_", " "))
+
+
+#: state components that wind (angles plotted mod 2 pi in a section)
+_WINDING = ("psi", "theta", "yaw", "rear_wheel", "front_wheel")
+
+
+def _initial_label(name: str) -> str:
+    """``phi(0)`` in a legend: the can's as a symbol, others as words."""
+    return f"{_STATE_LABELS[name][:-1]}(0)$" if name in _STATE_LABELS else f"{name}(0)"
 
 
 class MapPlotError(ValueError):
@@ -157,12 +188,13 @@ def plot_map(ds: Any, path: str | Path | None = None, *, variables: Sequence[str
         return a
 
     toppled = (masked("toppled") == 1)
+    word = result_event_words(ds.attrs)[0]
     if len(dims) == 1:
-        fig = _plot_1d(plt, ds, dims[0], variables, masked, toppled, vmin, vmax, computed)
+        fig = _plot_1d(plt, ds, dims[0], variables, masked, toppled, vmin, vmax, computed, word)
     elif len(dims) == 2:
-        fig = _plot_2d(plt, ds, dims, variables, masked, toppled, vmin, vmax, computed)
+        fig = _plot_2d(plt, ds, dims, variables, masked, toppled, vmin, vmax, computed, word)
     else:
-        fig = _plot_3d(plt, ds, dims, variables, masked, toppled, facet or dims[0], vmin, vmax, computed)
+        fig = _plot_3d(plt, ds, dims, variables, masked, toppled, facet or dims[0], vmin, vmax, computed, word)
     if mark is not None:
         _mark(fig, dims, mark, mark_label, facet or dims[0], ds)
     fig.suptitle(title or _title(ds), fontsize=11)
@@ -222,7 +254,8 @@ def _mark(fig: Any, dims: list[str], mark: dict[str, float], label: str, facet: 
 
 
 def _plot_1d(plt: Any, ds: Any, dim: str, variables: Sequence[str], masked: Any, toppled: np.ndarray,
-             vmin: float | None, vmax: float | None, computed: np.ndarray | None = None) -> Any:
+             vmin: float | None, vmax: float | None, computed: np.ndarray | None = None,
+             word: str = "toppled") -> Any:
     x = ds[dim].values
     fig, axes = plt.subplots(len(variables), 1, figsize=(8, 2.6 * len(variables) + 0.8), sharex=True, squeeze=False)
     for ax, v in zip(axes[:, 0], variables):
@@ -234,17 +267,17 @@ def _plot_1d(plt: Any, ds: Any, dim: str, variables: Sequence[str], masked: Any,
             ax.plot(x, np.where(ok, y, np.nan), "-", lw=1.0, color="C0", label=v)
             ax.plot(x[computed & ok], y[computed & ok], "o", ms=3, color="C0", label="computed")
         if toppled.any():
-            ax.plot(x[toppled], y[toppled], "x", color="0.5", ms=5, label="toppled (value up to toppling)")
+            ax.plot(x[toppled], y[toppled], "x", color="0.5", ms=5, label="toppled (value up to toppling)" if word == "toppled" else f"{word} (value up to then)")
             ax.legend(fontsize=8)
         if v == "megno":
             ax.axhline(2.0, color="k", lw=0.6, ls=":")
         if v == "energy_drift":
             ax.set_yscale("log")
-        ax.set_ylabel(_LABELS.get(v, v), fontsize=9)
+        ax.set_ylabel(_label(v), fontsize=9)
         if vmin is not None or vmax is not None:
             ax.set_ylim(vmin, vmax)
         ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel(_LABELS.get(dim, dim))
+    axes[-1, 0].set_xlabel(_label(dim))
     return fig
 
 
@@ -271,16 +304,17 @@ def plt_cmap(name: str) -> Any:
     return matplotlib.colormaps[name].with_extremes(bad="white")
 
 
-def _toppled_legend(ax: Any, toppled: np.ndarray) -> None:
+def _toppled_legend(ax: Any, toppled: np.ndarray, word: str = "toppled") -> None:
     if toppled.any():
         from matplotlib.patches import Patch
 
-        ax.legend(handles=[Patch(facecolor=TOPPLED_COLOR, edgecolor="0.45", hatch=TOPPLED_HATCH, label="toppled")],
+        ax.legend(handles=[Patch(facecolor=TOPPLED_COLOR, edgecolor="0.45", hatch=TOPPLED_HATCH, label=word)],
                   loc="upper right", fontsize=7, framealpha=0.85)
 
 
 def _plot_2d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], masked: Any, toppled: np.ndarray,
-             vmin: float | None, vmax: float | None, computed: np.ndarray | None = None) -> Any:
+             vmin: float | None, vmax: float | None, computed: np.ndarray | None = None,
+             word: str = "toppled") -> Any:
     x, y = ds[dims[0]].values, ds[dims[1]].values
     n = len(variables)
     fig, axes = plt.subplots(1, n, figsize=(5.6 * n, 4.6), squeeze=False)
@@ -290,15 +324,16 @@ def _plot_2d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], maske
         im = _image(ax, x, y, z, toppled, _CMAPS.get(v, "viridis"), norm, computed)
         extend = "max" if np.nanmax(np.where(toppled, np.nan, z), initial=-np.inf) > norm.vmax else "neither"
         cb = fig.colorbar(im, ax=ax, extend=extend)
-        cb.set_label(_LABELS.get(v, v))
-        ax.set_xlabel(_LABELS.get(dims[0], dims[0]))
-        ax.set_ylabel(_LABELS.get(dims[1], dims[1]))
-        _toppled_legend(ax, toppled)
+        cb.set_label(_label(v))
+        ax.set_xlabel(_label(dims[0]))
+        ax.set_ylabel(_label(dims[1]))
+        _toppled_legend(ax, toppled, word)
     return fig
 
 
 def _plot_3d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], masked: Any, toppled: np.ndarray,
-             facet: str, vmin: float | None, vmax: float | None, computed: np.ndarray | None = None) -> Any:
+             facet: str, vmin: float | None, vmax: float | None, computed: np.ndarray | None = None,
+             word: str = "toppled") -> Any:
     k = dims.index(facet)
     rest = [d for d in dims if d != facet]
     fv = ds[facet].values
@@ -321,15 +356,15 @@ def _plot_3d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], maske
                 continue
             im = _image(ax, x, y, z_all[f], t_all[f], _CMAPS.get(v, "viridis"), norm,
                         None if computed is None else np.moveaxis(computed, k, 0)[f])
-            ax.set_title(f"{_LABELS.get(facet, facet)} = {fv[f]:.4g}", fontsize=9)
+            ax.set_title(f"{_label(facet)} = {fv[f]:.4g}", fontsize=9)
             if f % ncol == 0:
-                ax.set_ylabel(_LABELS.get(rest[1], rest[1]))
+                ax.set_ylabel(_label(rest[1]))
             if f // ncol == nrow_per - 1 or f + ncol >= nf:
-                ax.set_xlabel(_LABELS.get(rest[0], rest[0]))
+                ax.set_xlabel(_label(rest[0]))
         rows = axes[iv * nrow_per:(iv + 1) * nrow_per].ravel().tolist()
         cb = fig.colorbar(im, ax=rows, shrink=0.9)
-        cb.set_label(_LABELS.get(v, v))
-    _toppled_legend(axes[0, 0], toppled)
+        cb.set_label(_label(v))
+    _toppled_legend(axes[0, 0], toppled, word)
     return fig
 
 
@@ -337,12 +372,13 @@ def _plot_3d(plt: Any, ds: Any, dims: list[str], variables: Sequence[str], maske
 def plot_section(ds: Any, path: str | Path | None = None, *, x: str = "theta", y: str = "theta_dot",
                  title: str | None = None, marker_size: float = 1.2) -> Any:
     """Crossings of a :func:`~sodacan.analysis.section.poincare_section` Dataset in the
-    plane ``(x, y)``, one colour per orbit (``psi`` and ``theta`` mod 2 pi); the legend
-    gives the initial-state components that differ between the orbits and, if computed,
-    each orbit's MEGNO."""
+    plane ``(x, y)``, one colour per orbit (angles that wind, the can's ``psi`` and ``theta``,
+    the bicycle's yaw and wheel angles, mod 2 pi); the legend gives the initial-state
+    components that differ between the orbits and, if computed, each orbit's MEGNO."""
+    names = [str(c) for c in ds["component"].values] if "component" in ds.coords else list(_STATE_LABELS)
     for c in (x, y):
-        if c not in _STATE_LABELS:
-            raise MapPlotError(f"coordinate {c!r}: choose a state name ({', '.join(_STATE_LABELS)})")
+        if c not in names:
+            raise MapPlotError(f"coordinate {c!r}: choose a state name ({', '.join(names)})")
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8.2, 6.4))
     n = ds.sizes["orbit"]
@@ -351,31 +387,36 @@ def plot_section(ds: Any, path: str | Path | None = None, *, x: str = "theta", y
 
     def coord(c: str) -> np.ndarray:
         a = ds[c].values
-        return np.mod(a, 2 * np.pi) if c in ("psi", "theta") else a
+        return np.mod(a, 2 * np.pi) if c in _WINDING else a
 
     X, Y = coord(x), coord(y)
     S0 = ds.state0.values
-    names = list(_STATE_LABELS)
     # label each orbit by the initial-state components that differ between the orbits
-    differ = [j for j in range(6) if n > 1 and np.ptp(S0[:, j]) > 1e-12 * max(1.0, float(np.max(np.abs(S0[:, j]))))]
-    differ = differ or [2]
+    differ = [j for j in range(len(names))
+              if n > 1 and np.ptp(S0[:, j]) > 1e-12 * max(1.0, float(np.max(np.abs(S0[:, j]))))]
+    differ = differ or [next((names.index(c) for c in ("phi", "roll") if c in names), 0)]
+    fell = result_event_words(ds.attrs)[0]
     for k in range(n):
         sel = orb == k
-        lab = ", ".join(f"{_STATE_LABELS[names[j]][:-1]}(0)$={S0[k, j]:.3g}" for j in differ[:3])
+        lab = ", ".join(f"{_initial_label(names[j])}={S0[k, j]:.3g}" for j in differ[:3])
         if "megno" in ds:
             lab += rf", $\langle Y\rangle$={float(ds.megno.values[k]):.1f}"
         if int(ds.toppled.values[k]):
-            lab += " (toppled)"
+            lab += f" ({fell})"
         ax.plot(X[sel], Y[sel], ".", ms=marker_size, color=cmap(k % cmap.N), label=lab, rasterized=True)
-    ax.set_xlabel(_STATE_LABELS[x] + (r" mod $2\pi$" if x in ("psi", "theta") else ""))
-    ax.set_ylabel(_STATE_LABELS[y] + (r" mod $2\pi$" if y in ("psi", "theta") else ""))
-    if x in ("psi", "theta"):
+    ax.set_xlabel(_state_label(x) + (r" mod $2\pi$" if x in _WINDING else ""))
+    ax.set_ylabel(_state_label(y) + (r" mod $2\pi$" if y in _WINDING else ""))
+    if x in _WINDING:
         ax.set_xlim(0, 2 * np.pi)
     a = ds.attrs
     E = float(np.nanmean(ds.E0.values)) if n else float("nan")
-    ax.set_title(title or (rf"Poincaré section $\dot\phi = 0$ ($\phi$ at a maximum), $E \approx$ {E:.5g}, "
-                           f"m_o = {a.get('m_o', float('nan')):g}, t = {a.get('t_end', float('nan')):g}"),
-                 fontsize=10)
+    if a.get("model", "can") == "can":
+        head = (rf"Poincaré section $\dot\phi = 0$ ($\phi$ at a maximum), $E \approx$ {E:.5g}, "
+                f"m_o = {a.get('m_o', float('nan')):g}, t = {a.get('t_end', float('nan')):g}")
+    else:
+        head = (rf"{a.get('model')}: Poincaré section {a.get('section', '')}, $E \approx$ {E:.5g}, "
+                f"t = {a.get('t_end', float('nan')):g}")
+    ax.set_title(title or head, fontsize=10)
     leg = ax.legend(fontsize=7, markerscale=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     leg.set_title("orbit (MEGNO ~2: regular)", prop={"size": 7})
     fig.tight_layout()

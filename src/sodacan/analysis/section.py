@@ -11,7 +11,9 @@ orbits as thin closed bands and chaotic ones as scattered clouds.
 
 Initial conditions on one energy level (:func:`orbits_on_energy_level`).  **Rule:** start
 from a base state (e.g. the Fig. 3 case), spread one component (default ``phi(0)``) over
-``numpy.linspace(start, stop, n)``, keep the other components, and solve for one rate
+``numpy.linspace(start, stop, n)`` (one of the model's initial conditions,
+:meth:`~sodacan.model.base.Model.with_initial`: for the bicycle its speed, lean or steer,
+the pitch solved anew), keep the other components, and solve for one rate
 (default ``phi_dot(0)``) so that the total energy is ``E``.  The energy is quadratic in
 each rate, ``E(x) = a x**2 + b x + c`` (coefficients from three evaluations of
 :meth:`sodacan.Can.energy`), and of the two roots the one closer to the base state's
@@ -121,8 +123,8 @@ def orbits_on_energy_level(model: Any, base_state: Sequence[float], energy: floa
     """
     rate = rate or _default_rate(model)
     name = name or rate.removesuffix("_dot")
-    if name not in model.state_names:
-        raise SectionError(f"--vary-ic {name!r}: choose a state component ({', '.join(model.state_names)})")
+    if name not in model.initial_names():
+        raise SectionError(f"--vary-ic {name!r}: choose an initial condition ({', '.join(model.initial_names())})")
     if rate not in model.rate_names:
         raise SectionError(f"--rate {rate!r}: choose one of {', '.join(model.rate_names)}")
     if name == rate:
@@ -132,11 +134,9 @@ def orbits_on_energy_level(model: Any, base_state: Sequence[float], energy: floa
     if not math.isfinite(energy):
         raise SectionError(f"the energy must be finite, got {energy}")
     base = np.array(model.check_state(base_state), dtype=float)
-    k = model.state_names.index(name)
     out, skipped = [], []
     for v in np.linspace(start, stop, int(n)):
-        y = base.copy()
-        y[k] = v
+        y = np.array(model.with_initial(base, {name: v}), dtype=float)
         z = solve_rate_for_energy(model, y, energy, rate, prefer=float(base[model.state_names.index(rate)]))
         if z is None:
             skipped.append(float(v))

@@ -8,9 +8,9 @@ from typing import Annotated, Any, Optional
 
 import typer
 
-from .. import _runs
 from .._io import WriteError, check_writable  # noqa: F401  (WriteError: used by cli/__init__)
 from .._runs import InputError, check_run, positive, tolerance, warn_topple  # noqa: F401  (used by the commands)
+from ._body import Body, body_options  # noqa: F401  (used by the commands)
 
 try:  # typer >= 0.20 vendors click
     from typer._click import exceptions as click_exc  # noqa: F401  (used by cli/__init__)
@@ -19,7 +19,8 @@ except ImportError:  # pragma: no cover
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   pretty_exceptions_enable=False,
-                  help="Dynamics and chaos of a can rolling on its rim ('Chaos in a soda can').")
+                  help="Dynamics and chaos of rolling rigid bodies: a can rolling on its rim ('Chaos in a soda can') "
+                       "and the Whipple bicycle (--model bicycle).")
 
 
 def _print_version(value: bool) -> None:
@@ -33,33 +34,13 @@ def _print_version(value: bool) -> None:
 @app.callback()
 def _root(version: Annotated[bool, typer.Option("--version", callback=_print_version, is_eager=True,
                                                 help="Print the version and exit.")] = False) -> None:
-    """Dynamics and chaos of a can rolling on its rim ('Chaos in a soda can')."""
+    """Dynamics and chaos of rolling rigid bodies: a can rolling on its rim ('Chaos in a soda can') and the
+    Whipple bicycle (--model bicycle)."""
 
 
 # ---- options shared by every command that runs the model ---------------------------------
-CaseOpt = Annotated[Optional[str], typer.Option("--case", metavar="NAME", help="Preset: fig2, fig3 or fig6 (paper's parameters and initial state); other options override it.")]
-MOpt = Annotated[Optional[str], typer.Option("--m", metavar="FLOAT", help="Cylinder mass m.")]
-ROpt = Annotated[Optional[str], typer.Option("--R", metavar="FLOAT", help="Bottom radius R.")]
-HOpt = Annotated[Optional[str], typer.Option("--H", metavar="FLOAT", help="Height H of G above the bottom (0: thin disk).")]
-AOpt = Annotated[Optional[str], typer.Option("--A", metavar="FLOAT", help="Transverse moment of inertia A about G.")]
-COpt = Annotated[Optional[str], typer.Option("--C", metavar="FLOAT", help="Axial moment of inertia C.")]
-GOpt = Annotated[Optional[str], typer.Option("--g", metavar="FLOAT", help="Gravity g.")]
-MoOpt = Annotated[Optional[str], typer.Option("--m-o", metavar="FLOAT", help="Point mass m_o at R e_x3.")]
-MassOpt = Annotated[Optional[list[str]], typer.Option("--mass", metavar="MASS@X,Y,Z", help="A further point mass at body coordinates X,Y,Z from G (frame e_x3, e_y3, e_z2; z along the axis, bottom at -H); may use R, H and pi, e.g. 0.05@0,0,-H. Repeatable.")]
-TableOpt = Annotated[Optional[str], typer.Option("--table", metavar="rolling|frictionless", help="The table: rolling (no slip, default) or frictionless.")]
-StateOpt = Annotated[Optional[str], typer.Option("--state0", metavar="PSI,PSI_DOT,PHI,PHI_DOT,THETA,THETA_DOT", help='Initial state "psi,psi_dot,phi,phi_dot,theta,theta_dot"; may use pi, e.g. "0,0.3,pi/8,-0.8,pi,0".')]
 TolOpt = Annotated[Optional[str], typer.Option("--tol", metavar="FLOAT", help="Integration tolerance (rtol = atol); default 1e-12.")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object of results on stdout.")]
-
-
-def resolve_model(case: str | None, m: str | None, R: str | None, H: str | None, A: str | None,
-                  C: str | None, g: str | None, m_o: str | None, state0: str | None,
-                  t_end: str | None = None, *, masses: list[str] | None = None,
-                  table: str | None = None) -> tuple[Any, tuple[float, ...], float]:
-    """The model, initial state and horizon from a case and the can's options
-    (:func:`sodacan._runs.resolve_model`; warnings on stderr)."""
-    params = {"m": m, "R": R, "H": H, "A": A, "C": C, "g": g, "m_o": m_o}
-    return _runs.resolve_model(case, params, state0, t_end, masses=masses, table=table)
 
 
 def check_output(path: Path | None, suffixes: tuple[str, ...], option: str) -> None:

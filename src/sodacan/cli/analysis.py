@@ -11,14 +11,12 @@ from typing import Annotated, Any, Callable, Iterator, Optional
 
 import typer
 
-from ._common import (AOpt, CaseOpt, COpt, GOpt, HOpt, InputError, JsonOpt, MassOpt, MoOpt, MOpt, ROpt, StateOpt,
-                      TableOpt, TolOpt, app, check_output, emit_json, positive, resolve_model,
-                      warn_topple)
+from ._common import Body, InputError, JsonOpt, TolOpt, app, body_options, check_output, emit_json, positive, warn_topple
 from ._common import tolerance as tol_option
 
 PlotOpt = Annotated[Optional[Path], typer.Option("--plot", metavar="FILE.png", help="Write a figure FILE.png (or .pdf, .svg).")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", help="No progress bar.")]
-TEndOpt = Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Final time (default: the case's, 20).")]
+TEndOpt = Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Final time (default: the case's, 20 for the can, 10 for the bicycle).")]
 
 
 @contextmanager
@@ -51,17 +49,16 @@ def _coef(a: float) -> str:
 
 @app.command(short_help="Sensitivity log mu(t) of one orbit: regular or chaotic.",
              epilog="Examples:\n\n\b\n"
-                    "  sodacan sensitivity --case fig2 --t-end 100 --plot fig4.png --json")
-def sensitivity(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
-                C: COpt = None, g: GOpt = None, m_o: MoOpt = None, mass: MassOpt = None, table: TableOpt = None,
-                state0: StateOpt = None, t_end: TEndOpt = None,
+                    "  sodacan sensitivity --case fig2 --t-end 100 --plot fig4.png --json\n"
+                    "  sodacan sensitivity --model bicycle --speed 3 --roll 0.05 --t-end 5 --json")
+@body_options
+def sensitivity(body: Body, t_end: TEndOpt = None,
                 dt: Annotated[Optional[str], typer.Option("--dt", metavar="FLOAT", help="Output spacing (default 0.01).")] = None,
                 tol: TolOpt = None, plot: PlotOpt = None, as_json: JsonOpt = False, quiet: QuietOpt = False) -> None:
     """J(t) = dw(t)/dw(0), log mu(t) and log mu_B(t); envelope fits and a verdict (paper, Figs 4-6)."""
-    from .._runs import run_request, run_sensitivity
+    from .._runs import run_sensitivity
 
-    req = run_request(case, {"m": m, "R": R, "H": H, "A": A, "C": C, "g": g, "m_o": m_o}, state0=state0,
-                      t_end=t_end, dt=dt, tol=tol, masses=mass, table=table)
+    req = body.request(t_end=t_end, dt=dt, tol=tol)
     check_output(plot, (".png", ".pdf", ".svg"), "--plot")
     with progress_bar(quiet, "sensitivity") as update:
         ds, report = run_sensitivity(req, progress=update)
@@ -83,19 +80,19 @@ def sensitivity(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = 
 @app.command(short_help="Lyapunov spectrum of one orbit and its convergence.",
              epilog="Examples:\n\n\b\n"
                     "  sodacan lyapunov --case fig3 --t-end 1000 --plot lyap.png --json\n"
-                    "  sodacan lyapunov --case fig3 --table frictionless --t-end 2000")
-def lyapunov(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
-             C: COpt = None, g: GOpt = None, m_o: MoOpt = None, mass: MassOpt = None, table: TableOpt = None,
-                state0: StateOpt = None, t_end: TEndOpt = None,
+                    "  sodacan lyapunov --case fig3 --table frictionless --t-end 2000\n"
+                    "  sodacan lyapunov --case pannier --speed 4 --t-end 100 --json")
+@body_options
+def lyapunov(body: Body, t_end: TEndOpt = None,
              interval: Annotated[Optional[str], typer.Option("--interval", metavar="FLOAT", help="Time between QR re-orthonormalisations (default 1).")] = None,
              transient: Annotated[Optional[str], typer.Option("--transient", metavar="FLOAT", help="Time integrated before averaging starts (default 0).")] = None,
-             k: Annotated[Optional[int], typer.Option("--k", metavar="INT", help="Number of exponents, 1 to the state's size (default all: 6 for the can).")] = None,
+             k: Annotated[Optional[int], typer.Option("--k", metavar="INT", help="Number of exponents, 1 to the state's size (default all: 6 for the can, 11 for the bicycle).")] = None,
              tol: TolOpt = None, plot: PlotOpt = None, as_json: JsonOpt = False, quiet: QuietOpt = False) -> None:
     """Lyapunov spectrum by QR re-orthonormalisation (Benettin et al. 1980) with its convergence history."""
     from .._parse import parse_number
     from ..engine.solver import MAX_GRID_POINTS
 
-    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end, masses=mass, table=table)
+    can, y0, horizon = body.resolve(t_end)
     dt = positive("--interval", interval, 1.0)
     try:
         skip = parse_number(transient) if transient is not None else 0.0

@@ -10,7 +10,7 @@ import typer
 
 from ._common import InputError, JsonOpt, app, check_output, emit_json, positive
 
-__all__ = ["check_animation_path", "check_view_path", "parse_size", "write_animation", "write_view"]
+__all__ = ["check_animation_path", "check_drawable", "check_view_path", "parse_size", "write_animation", "write_view"]
 
 RunArg = Annotated[Path, typer.Argument(metavar="RUN.nc", help="Trajectory written by 'sodacan simulate -o'.",
                                         show_default=False)]
@@ -27,6 +27,13 @@ def check_animation_path(path: Optional[Path], option: str) -> None:
         check_animation_output(path)
     except ValueError as err:
         raise InputError(f"{option} {err}") from None
+
+
+def check_drawable(model: Any, option: Optional[str]) -> None:
+    """The animation and the viewer draw the can: :class:`InputError` for another body (before
+    its run), naming ``option`` (``None``: nothing to draw)."""
+    if option is not None and model.name != "can":
+        raise InputError(f"{option}: the animation and the viewer draw the can; the {model.name} is not drawn (yet)")
 
 
 def check_view_path(path: Optional[Path], option: str) -> None:

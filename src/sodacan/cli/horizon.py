@@ -8,8 +8,8 @@ from typing import Annotated, Any, Optional
 
 import typer
 
-from ._common import (AOpt, CaseOpt, COpt, GOpt, HOpt, InputError, JsonOpt, MassOpt, MoOpt, MOpt, ROpt, StateOpt,
-                      TableOpt, app, check_output, check_run, emit_json, positive, resolve_model, warn_topple)
+from ._common import (Body, InputError, JsonOpt, app, body_options, check_output, check_run, emit_json, positive,
+                      warn_topple)
 from .analysis import QuietOpt, progress_bar
 
 
@@ -40,9 +40,8 @@ def _fmt(v: Any, spec: str = ".2f") -> str:
              epilog="Examples:\n\n\b\n"
                     "  sodacan horizon --case fig3 --t-end 50 --plot horizon.png\n"
                     "  sodacan horizon --case fig6 --t-end 50 --tols 1e-10,1e-12,1e-14 --json")
-def horizon(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
-            C: COpt = None, g: GOpt = None, m_o: MoOpt = None, mass: MassOpt = None, table: TableOpt = None,
-            state0: StateOpt = None,
+@body_options
+def horizon(body: Body,
             t_end: Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Final time (default: the case's, 20). The quad reference costs ~1 s of CPU per unit of time.")] = None,
             threshold: Annotated[Optional[str], typer.Option("--threshold", metavar="FLOAT", help="Separation in phi that ends a horizon (default 1e-3).")] = None,
             tols: Annotated[Optional[str], typer.Option("--tols", metavar="TOL,TOL,...", help="Comma-separated tolerances of the double runs (default 1e-10,1e-12,1e-14).")] = None,
@@ -50,10 +49,13 @@ def horizon(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None
             plot: Annotated[Optional[Path], typer.Option("--plot", metavar="FILE.png", help="Write the separation against time, FILE.png (or .pdf, .svg).")] = None,
             output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.nc", help="Write the result to FILE.nc.")] = None,
             as_json: JsonOpt = False, quiet: QuietOpt = False) -> None:
-    """Predictability horizon: when does each double run leave the 34-digit one (measured and predicted)?"""
+    """Predictability horizon: when does each double run leave the 34-digit one (measured and predicted)?
+    The can only: the quad-precision engine does not integrate the bicycle's equations."""
+    from .._runs import check_quad
     from ..analysis.horizon import DEFAULT_THRESHOLD
 
-    can, y0, T = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end, masses=mass, table=table)
+    can, y0, T = body.resolve(t_end)
+    check_quad(can, "sodacan horizon")
     limit = positive("--threshold", threshold, DEFAULT_THRESHOLD)
     step = positive("--dt", dt, 0.01)
     tolerances = _tolerances(tols)

@@ -7,42 +7,45 @@ from typing import Annotated, Optional
 
 import typer
 
-from ._common import (AOpt, CaseOpt, COpt, GOpt, HOpt, JsonOpt, MassOpt, MoOpt, MOpt, ROpt, StateOpt, TableOpt, TolOpt,
-                      app, check_output, emit_json, write_netcdf)
+from ._common import Body, JsonOpt, TolOpt, app, body_options, check_output, emit_json, write_netcdf
 
 
 @app.command(short_help="Integrate one trajectory (default: Fig. 3 case to t = 20).",
              epilog="Examples:\n\n\b\n"
                     "  sodacan simulate --case fig3 --t-end 100 --plot fig3.png -o fig3.nc\n"
                     "  sodacan simulate --m-o 0.1 --state0 \"0,0.3,pi/8,-0.8,pi,0\" --t-end 50 --json\n"
-                    "  sodacan simulate --case fig2 --mass 0.05@0.03,0,-H --t-end 100 --view view.html")
-def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None,
-             C: COpt = None, g: GOpt = None, m_o: MoOpt = None, mass: MassOpt = None, table: TableOpt = None, state0: StateOpt = None,
-             t_end: Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Final time (default: the case's, 20).")] = None,
+                    "  sodacan simulate --case fig2 --mass 0.05@0.03,0,-H --t-end 100 --view view.html\n"
+                    "  sodacan simulate --model bicycle --speed 5 --roll 0.05 --t-end 10 --plot bike.png -o bike.nc\n"
+                    "  sodacan simulate --model bicycle --speed 3 --param m_B=90 --mass 10@0.3,0.2,-0.5 --json")
+@body_options
+def simulate(body: Body,
+             t_end: Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Final time (default: the case's, 20 for the can, 10 for the bicycle).")] = None,
              dt: Annotated[Optional[str], typer.Option("--dt", metavar="FLOAT", help="Output spacing (default 0.01).")] = None,
              tol: TolOpt = None,
              engine: Annotated[str, typer.Option("--engine", metavar="dop853|scipy", help="dop853 (compiled) or scipy (oracle, slow).")] = "dop853",
              precision: Annotated[str, typer.Option("--precision", metavar="double|quad", help="double (default) or quad: the same equations in quadruple precision (34 digits, heyoka; ~200x slower; needs sodacan[precise]).")] = "double",
              output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.nc", help="Write the trajectory to FILE.nc.")] = None,
              plot: Annotated[Optional[Path], typer.Option("--plot", metavar="FILE.png", help="Write a figure FILE.png (or .pdf, .svg).")] = None,
-             animate: Annotated[Optional[Path], typer.Option("--animate", metavar="FILE.gif", help="Write an animation FILE.gif (or .mp4 with ffmpeg); see 'sodacan animate' for options.")] = None,
-             view: Annotated[Optional[Path], typer.Option("--view", metavar="FILE.html", help="Write a self-contained 3D viewer FILE.html; see 'sodacan view'.")] = None,
+             animate: Annotated[Optional[Path], typer.Option("--animate", metavar="FILE.gif", help="Write an animation FILE.gif (or .mp4 with ffmpeg); see 'sodacan animate' for options. The can only.")] = None,
+             view: Annotated[Optional[Path], typer.Option("--view", metavar="FILE.html", help="Write a self-contained 3D viewer FILE.html; see 'sodacan view'. The can only.")] = None,
              as_json: JsonOpt = False) -> None:
-    """Integrate one trajectory; report energy drift, steps and toppling.
+    """Integrate one trajectory; report energy drift, steps and toppling (the bicycle: falling,
+    and its constraint violation).
 
     Without options it runs the paper's Fig. 3 case (m_o = 0.3, state0 0,0.3,pi/8,-0.8,pi,0)
     to t = 20; --case picks another preset, and the other options override parts of it.
+    --model bicycle runs the benchmark bicycle at 5 m/s leaning 0.05 rad to t = 10.
     """
-    from .._runs import run_request, run_simulate, simulate_summary
+    from .._runs import diagnostics, event_words, run_simulate, simulate_summary
 
-    req = run_request(case, {"m": m, "R": R, "H": H, "A": A, "C": C, "g": g, "m_o": m_o}, state0=state0,
-                      t_end=t_end, dt=dt, tol=tol, masses=mass, table=table, engine=engine, precision=precision)
+    req = body.request(t_end=t_end, dt=dt, tol=tol, engine=engine, precision=precision)
     check_output(output, (".nc",), "-o")
     check_output(plot, (".png", ".pdf", ".svg"), "--plot")
-    from .animate import check_animation_path, check_view_path
+    from .animate import check_animation_path, check_drawable, check_view_path
 
     check_animation_path(animate, "--animate")
     check_view_path(view, "--view")
+    check_drawable(req.model, "--animate" if animate is not None else "--view" if view is not None else None)
     ds, seconds = run_simulate(req)
     a = ds.attrs
     if output is not None:
@@ -67,7 +70,9 @@ def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = Non
     if as_json:
         emit_json(summary)
     else:
-        top = f"toppled at t = {a['t_topple']:.6g}" if a["toppled"] else "did not topple"
+        happened, not_happened = event_words(req.model)
+        top = f"{happened} at t = {a['t_topple']:.6g}" if a["toppled"] else not_happened
+        checks = "".join(f"  {k.replace('_', ' ')} = {v:.3e}" for k, v in diagnostics(a).items())
         steps = ""
         if counts["steps"] is not None:
             detail = [f"rejected {counts['rejected']}"] if counts["rejected"] is not None else []
@@ -75,7 +80,7 @@ def simulate(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = Non
             steps = f"steps = {counts['steps']}" + (f" ({', '.join(detail)})" if detail else "") + "  "
         elif counts["nfev"] is not None:
             steps = f"evaluations = {counts['nfev']}  "
-        print(f"t_final = {a['t_final']:.6g}  energy drift = {a['energy_drift']:.3e}  {steps}{top}  "
+        print(f"t_final = {a['t_final']:.6g}  energy drift = {a['energy_drift']:.3e}{checks}  {steps}{top}  "
               f"[{seconds:.2f} s]")
         print(f"final state [{', '.join(req.model.state_names)}] = "
               + ", ".join(f"{v:.10g}" for v in final))

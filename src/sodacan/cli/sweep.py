@@ -11,27 +11,17 @@ from typing import Annotated, Any, Optional
 import typer
 
 from ._common import (
-    AOpt,
-    CaseOpt,
-    COpt,
-    GOpt,
-    HOpt,
+    Body,
     InputError,
     JsonOpt,
-    MassOpt,
-    MoOpt,
-    MOpt,
-    ROpt,
-    StateOpt,
-    TableOpt,
     TolOpt,
     WriteError,
     app,
+    body_options,
     check_output,
     check_run,
     emit_json,
     positive,
-    resolve_model,
     write_netcdf,
 )
 from ._common import tolerance as tol_option
@@ -135,12 +125,14 @@ def _store_error(err: OSError, store: Path) -> bool:
                     "  sodacan sweep --case fig3 --vary m_o=0:0.4:32 --vary phi=0.05:0.6:32 --t-end 200 --store map.zarr\n"
                     "  sodacan sweep --case fig3 --vary m_o=0:0.4:64 --t-end 200 --store m.zarr --scheduler tcp://HOST:8786\n"
                     "  sodacan sweep --case fig3 --vary m_o=0:0.4:64 --vary phi=0.05:0.6:64 --t-end 200 --refine 1 "
-                    "--early-stop --store fine.zarr")
-def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="NAME=START:STOP:N", help="Axis NAME=START:STOP:N (1 to 3 of them); NAME is a parameter (m, R, H, A, C, g, m_o, or a --mass's mass1, mass1.x, mass1.y, mass1.z, ...) or an initial-state component (psi, psi_dot, phi, phi_dot, theta, theta_dot); START, STOP may use pi.")] = None,
+                    "--early-stop --store fine.zarr\n"
+                    "  sodacan sweep --case pannier --vary speed=2:8:16 --vary mass1.y=-0.2:0.2:16 --t-end 50 "
+                    "--store bike.zarr")
+@body_options
+def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="NAME=START:STOP:N", help="Axis NAME=START:STOP:N (1 to 3 of them); NAME is a parameter or an initial condition of the body; START, STOP may use pi. The can: a parameter m, R, H, A, C, g, m_o, or a --mass's mass1, mass1.x, mass1.y, mass1.z, ..., or an initial-state component psi, psi_dot, phi, phi_dot, theta, theta_dot. The bicycle: a Table 1 parameter (w, c, lam, m_B, ...; see --param) or a mass's, or an initial condition speed, roll, steer, roll_rate, steer_rate.")] = None,
           store: Annotated[Optional[Path], typer.Option("--store", metavar="MAP.zarr", help="Zarr store (directory) MAP.zarr: created, or resumed when it holds the same sweep.")] = None,
           t_end: Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Horizon of every point (required).")] = None,
-          case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None, C: COpt = None,
-          g: GOpt = None, m_o: MoOpt = None, mass: MassOpt = None, table: TableOpt = None, state0: StateOpt = None,
+          body: Body = Body(),
           tol: Annotated[Optional[str], typer.Option("--tol", metavar="FLOAT", help="Integration tolerance (rtol = atol); default 1e-10 for maps.")] = None,
           interval: Annotated[Optional[str], typer.Option("--interval", metavar="FLOAT", help="Renormalisation interval of the tangent vector (default 1).")] = None,
           dt: Annotated[Optional[str], typer.Option("--dt", metavar="FLOAT", help="Spacing of the record of log|v(t)| for MEGNO and FLI (default 0.01).")] = None,
@@ -158,6 +150,7 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
     or raised; its values are NaN or up to the failure): the map goes on, the count is
     reported, and plot-map shows such points apart from the done ones.
     """
+    from .._runs import event_words
     from ..analysis.indicators import RECORD_DT
     from ..analysis.sweep import MAP_TOL, SweepError
     from ..analysis.sweep import sweep as run
@@ -174,7 +167,7 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
         raise InputError(f"--workers must be >= 1, got {workers}")
     if scheduler is not None and "://" not in scheduler:
         raise InputError(f"--scheduler {scheduler!r}: expected an address like tcp://HOST:8786")
-    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end, masses=mass, table=table)
+    can, y0, horizon = body.resolve(t_end)
     tolerance = tol_option(tol, MAP_TOL)
     iv = positive("--interval", interval, 1.0)
     rec = positive("--dt", dt, RECORD_DT)
@@ -218,8 +211,9 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
         dims += (f" (refined {summary['refine']}x from "
                  + " x ".join(str(n) for n in summary["coarse_dims"].values())
                  + f"; {summary['points_done']} computed, {summary['computed_fraction']:.0%})")
+    happened = event_words(can)[0]
     print(f"{dims} = {summary['points_total']} points: computed {summary['points_computed']}, reused "
-          f"{summary['points_reused']} in {summary['seconds']:.1f} s; toppled {summary['toppled']}{extra} -> {store}")
+          f"{summary['points_reused']} in {summary['seconds']:.1f} s; {happened} {summary['toppled']}{extra} -> {store}")
 
 
 @app.command("plot-map", short_help="Plot a chaos map written by 'sodacan sweep'.",
@@ -283,32 +277,42 @@ def plot_map(store: Annotated[Path, typer.Argument(metavar="MAP.zarr", help="A s
     print(f"wrote {out} ({done}/{ds['done'].size} points done" + (f", {failed} failed" if failed else "") + ")")
 
 
+#: each body's defaults of ``section``: --vary-ic, --rate and --coords
+SECTION_DEFAULTS = {"can": ("phi=0.05:0.4", "phi_dot", "theta,theta_dot"),
+                    "bicycle": ("roll=0.02:0.2", "rear_wheel_rate", "steer,steer_rate")}
+
+
 @app.command(short_help="Poincare section of orbits on one energy level.",
              epilog="Examples:\n\n\b\n"
                     "  sodacan section --case fig3 --m-o 0.03 --energy 0.7864 --state0 0,0.3,0.2,0,pi,0 \\\n"
-                    "      --vary-ic theta_dot=-0.6:0.6 --orbits 10 --t-end 800 -o section.png")
-def section(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None, A: AOpt = None, C: COpt = None,
-            g: GOpt = None, m_o: MoOpt = None, mass: MassOpt = None, table: TableOpt = None, state0: StateOpt = None,
+                    "      --vary-ic theta_dot=-0.6:0.6 --orbits 10 --t-end 800 -o section.png\n"
+                    "  sodacan section --model bicycle --speed 4 --vary-ic roll=0.02:0.2 --orbits 4 --t-end 60 "
+                    "-o bike-section.png")
+@body_options
+def section(body: Body,
             energy: Annotated[Optional[str], typer.Option("--energy", metavar="FLOAT", help="Energy level E of the orbits (default: the energy of the base state).")] = None,
-            states: Annotated[Optional[Path], typer.Option("--states", metavar="FILE.txt", help="Text file of initial states, one per line: 6 numbers (comma or space separated, may use pi); instead of --energy.")] = None,
+            states: Annotated[Optional[Path], typer.Option("--states", metavar="FILE.txt", help="Text file of initial states, one per line: the body's --state0 numbers (6 for the can, 11 for the bicycle; comma or space separated, may use pi); instead of --energy.")] = None,
             orbits: Annotated[int, typer.Option("--orbits", metavar="INT", help="Number of orbits generated on the energy level.")] = 8,
-            vary_ic: Annotated[Optional[str], typer.Option("--vary-ic", metavar="NAME=START:STOP", help="Initial-state component spread over the orbits, NAME=START:STOP (default phi=0.05:0.4).")] = None,
-            rate: Annotated[str, typer.Option("--rate", metavar="NAME", help="Rate solved for to put each orbit on the energy level: psi_dot, phi_dot or theta_dot.")] = "phi_dot",
+            vary_ic: Annotated[Optional[str], typer.Option("--vary-ic", metavar="NAME=START:STOP", help="Initial condition spread over the orbits, NAME=START:STOP: a state component of the can (default phi=0.05:0.4), or the bicycle's speed, roll, steer, roll_rate or steer_rate (default roll=0.02:0.2).")] = None,
+            rate: Annotated[Optional[str], typer.Option("--rate", metavar="NAME", help="Rate solved for to put each orbit on the energy level: the can's psi_dot, phi_dot (default) or theta_dot; the bicycle's roll_rate, steer_rate or rear_wheel_rate (default: the forward speed adjusts).")] = None,
             t_end: Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Horizon of every orbit (default 500).")] = None,
             tol: TolOpt = None,
-            coords: Annotated[str, typer.Option("--coords", metavar="X,Y", help="The two plotted coordinates X,Y (state names; psi and theta are plotted mod 2 pi).")] = "theta,theta_dot",
+            coords: Annotated[Optional[str], typer.Option("--coords", metavar="X,Y", help="The two plotted coordinates X,Y (state names; angles that wind are plotted mod 2 pi). Default: theta,theta_dot for the can, steer,steer_rate for the bicycle.")] = None,
             megno: Annotated[bool, typer.Option("--megno/--no-megno", help="Also compute each orbit's MEGNO (one tangent run each) for the legend.")] = True,
             output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.png", help="Figure FILE.png (or .pdf, .svg); default section.png.")] = None,
             data: Annotated[Optional[Path], typer.Option("--data", metavar="FILE.nc", help="Also write the crossings to FILE.nc.")] = None,
             as_json: JsonOpt = False) -> None:
-    """Poincare section: crossings of phi_dot = 0 at maxima of phi, several orbits on one energy level."""
+    """Poincare section: crossings of phi_dot = 0 at maxima of phi (the bicycle: of roll = 0, leaning
+    to the right), several orbits on one energy level."""
     from .._parse import parse_number
     from ..analysis.section import SectionError, orbits_on_energy_level, poincare_section, read_states
     from ..analysis.sweep import MAP_TOL
     from ..engine.solver import MAX_GRID_POINTS
 
-    can, y0, horizon = resolve_model(case, m, R, H, A, C, g, m_o, state0, t_end if t_end is not None else "500",
-                                     masses=mass, table=table)
+    can, y0, horizon = body.resolve(t_end if t_end is not None else "500")
+    default_ic, default_rate, default_coords = SECTION_DEFAULTS[can.name]
+    rate = default_rate if rate is None else rate
+    coords = default_coords if coords is None else coords
     tolerance = tol_option(tol, MAP_TOL)
     if not horizon < MAX_GRID_POINTS:  # the library's limit (check_run_args at dt = 1)
         raise InputError(f"--t-end {horizon:g} is more than the limit of {MAX_GRID_POINTS:,} time units")
@@ -327,13 +331,11 @@ def section(case: CaseOpt = None, m: MOpt = None, R: ROpt = None, H: HOpt = None
             E = None
         else:
             E = float(can.energy(y0)) if energy is None else parse_number(energy)
-            name, lo, hi = "phi", 0.05, 0.4
-            if vary_ic is not None:
-                key, eq, rng = vary_ic.partition("=")
-                parts = rng.split(":")
-                if not eq or len(parts) != 2:
-                    raise InputError(f"--vary-ic {vary_ic!r}: expected NAME=START:STOP, e.g. phi=0.05:0.4")
-                name, lo, hi = key.strip(), parse_number(parts[0]), parse_number(parts[1])
+            key, eq, rng = (default_ic if vary_ic is None else vary_ic).partition("=")
+            parts = rng.split(":")
+            if not eq or len(parts) != 2:
+                raise InputError(f"--vary-ic {vary_ic!r}: expected NAME=START:STOP, e.g. {default_ic}")
+            name, lo, hi = key.strip(), parse_number(parts[0]), parse_number(parts[1])
             if orbits < 1:
                 raise InputError(f"--orbits must be >= 1, got {orbits}")
             ics, skipped = orbits_on_energy_level(can, y0, E, name, lo, hi, orbits, rate=rate)
