@@ -57,13 +57,12 @@ def single(query: Any, name: str, allowed_many: tuple[str, ...] = ("mass",)) -> 
 
 def parse_run(query: Any, limits: Limits, extra: tuple[str, ...] = (), warn: Any = None) -> RunRequest:
     """The validated run of a query (``extra``: further parameter names the endpoint takes)."""
-    from ..cases import case as get_case
+    from ..cases import CASES
 
     case = single(query, "case")
-    try:
-        base = get_case(case) if case else get_case("fig3")
-    except ValueError as err:
-        raise InputError(str(err)) from None
+    if case and case not in CASES:  # the page draws cans: the paper's presets only
+        raise InputError(f"unknown case {case!r}; choose one of {', '.join(CASES)}")
+    base = CASES[case or "fig3"]
     names = base.can.param_names()
     for key in query.keys():
         if key not in RUN_KEYS and key not in names and key not in extra:
