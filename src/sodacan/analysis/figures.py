@@ -22,6 +22,15 @@ def _plt() -> Any:
     return plt()
 
 
+def _bounded_names(ds: Any) -> list[str]:
+    """The state components of ``J_B``'s rows (``attrs["bounded_rows"]``) by name."""
+    from ..model.base import model_from_attrs
+
+    names = model_from_attrs(ds.attrs).state_names
+    rows = np.atleast_1d(np.asarray(ds.attrs.get("bounded_rows", []), dtype=int))
+    return [names[k] for k in rows if k < len(names)]
+
+
 def _growth_panel(ax: Any, t: np.ndarray, y: np.ndarray, fit: GrowthFit, label: str) -> None:
     ax.plot(t, y, lw=0.5, color="C0", label=label)
     ax.plot(fit.t_env, fit.log_env, ".", ms=3, color="k", label=f"lower envelope ({len(fit.t_env)} points)")
@@ -66,16 +75,20 @@ def plot_sensitivity(ds: Any, path: str | Path | None = None, *, fits: tuple[Gro
     t = ds.t.values
     if fits is None:
         fits = (fit_growth(t, ds.log_mu.values, **fit_kwargs), fit_growth(t, ds.log_mu_B.values, **fit_kwargs))
+    a = ds.attrs
+    can = a.get("model", "can") == "can"
     n = 3 if show_phi else 2
     fig, axes = plt.subplots(n, 1, figsize=(10, 3.3 * n), sharex=True)
     _growth_panel(axes[0], t, ds.log_mu.values, fits[0], r"$\log\mu(t)$, full $J$")
-    _growth_panel(axes[1], t, ds.log_mu_B.values, fits[1], r"$\log\mu_B(t)$, rows $\phi, \dot\phi$")
-    if show_phi:
-        axes[2].plot(t, ds.phi.values, lw=0.5)
-        axes[2].set_ylabel(r"$\phi$ (rad)")
+    rows = r"rows $\phi, \dot\phi$" if can else "rows " + ", ".join(_bounded_names(ds))
+    _growth_panel(axes[1], t, ds.log_mu_B.values, fits[1], r"$\log\mu_B(t)$, " + rows)
+    if show_phi:  # the tilt: the can's phi, the bicycle's lean
+        tilt = "phi" if can else "roll"
+        axes[2].plot(t, ds[tilt].values, lw=0.5)
+        axes[2].set_ylabel(r"$\phi$ (rad)" if can else "lean (rad)")
     axes[-1].set_xlabel("t (s)")
-    a = ds.attrs
-    head = title or (f"m_o={a.get('m_o')}, state0={np.round(np.asarray(a.get('state0')), 4).tolist()}; "
+    head = title or ((f"m_o={a.get('m_o')}, " if can else f"{a.get('model')}, ")
+                     + f"state0={np.round(np.asarray(a.get('state0')), 4).tolist()}; "
                      f"tol={a.get('rtol')}, energy drift {a.get('energy_drift', np.nan):.1e}")
     fig.suptitle(head, fontsize=9)
     fig.tight_layout()

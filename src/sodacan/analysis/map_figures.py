@@ -130,7 +130,8 @@ def _title(ds: Any) -> str:
     a = ds.attrs
     fixed = [f"{k}={a[f'param_{k}']:.4g}" for k in ("m_o",) if isinstance(a.get(f"param_{k}"), (int, float))]
     refined = (f", refined {a['refine_levels']}x: dots = computed" if "refine_levels" in a else "")
-    return (f"chaos map, t = {a.get('t_end', float('nan')):g}, tol = {a.get('tol', float('nan')):g}"
+    body = "" if a.get("model", "can") == "can" else f" of the {a['model']}"
+    return (f"chaos map{body}, t = {a.get('t_end', float('nan')):g}, tol = {a.get('tol', float('nan')):g}"
             + (", " + ", ".join(fixed) if fixed else "")
             + f"  ({int(ds['done'].values.sum())}/{ds['done'].size} points{refined})")
 
