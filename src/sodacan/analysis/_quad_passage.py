@@ -41,10 +41,10 @@ def quad_passage(model: Any, Y: np.ndarray, t0: float, t1: float, t_eval: np.nda
     Returns ``(solution, tol)``: on success a :class:`~sodacan.engine.precise.QuadSolution`
     (rows at ``t_eval``, float64; ``h_last = 0`` so the double integrator picks its own
     next step) and the requested ``tol`` (not loosened), with ``t0`` appended to
-    ``out.quad_at``; when heyoka is missing or the quad run fails too, ``failed`` and
-    ``tol`` unchanged.
+    ``out.quad_at``; when heyoka is missing, the quad engine cannot compile the model (the
+    bicycle's equations) or the quad run fails too, ``failed`` and ``tol`` unchanged.
     """
-    from ..engine.precise import PrecisionUnavailable, available, solve_quad
+    from ..engine.precise import PrecisionUnavailable, available, check_quad_model, solve_quad
     from ..engine.solver import solve
 
     if not available():
@@ -56,6 +56,10 @@ def quad_passage(model: Any, Y: np.ndarray, t0: float, t1: float, t_eval: np.nda
     out.steps += probe.steps
     out.nfev += probe.nfev
     if probe.status < 0:
+        return failed, tol
+    try:
+        check_quad_model(model)
+    except ValueError:  # a model the quad engine cannot compile (the bicycle): the failure stands
         return failed, tol
     try:
         sol = solve_quad(model, Y, t0, t1, t_eval, system="tangent", tol=PASSAGE_TOL, events=events, form=form,
