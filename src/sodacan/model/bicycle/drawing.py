@@ -36,7 +36,8 @@ from typing import Any
 import numpy as np
 
 from ..drawing import Circle, Drawing, Markers, Polyline, Series, Track
-from .derivation import Q_NAMES, whipple_equations
+from .derivation import Q_NAMES
+from ._stored import equations
 
 __all__ = ["bicycle_drawing", "body_points", "schematic"]
 
@@ -56,7 +57,7 @@ def _frame_functions(n_masses: int) -> dict[str, tuple[Any, Any]]:
     row by row) and ``params -> nominal reference point``."""
     import sympy as sp
 
-    eq = whipple_equations(n_masses)
+    eq = equations(n_masses)
     out = {}
     for name, fr in eq.frames.items():
         exprs = tuple(fr.origin) + tuple(fr.axes)

@@ -58,7 +58,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..base import Event, Model, PointMass, check_point_masses, register_model, replace_point_masses
-from .derivation import BASE_PARAMS, INDEPENDENT, Q_NAMES, U_NAMES, whipple_equations
+from .derivation import BASE_PARAMS, INDEPENDENT, Q_NAMES, U_NAMES
+from ._stored import equations
 
 __all__ = ["BENCHMARK", "STATE_NAMES", "Bicycle"]
 
@@ -275,7 +276,7 @@ class Bicycle(Model):
     def symbolic(self, form: str | None = None) -> Any:
         """The equations as SymPy expressions: :class:`~.derivation.WhippleEquations`
         (``M, F, A, b``, kinematics, holonomic constraint, energy, points)."""
-        return whipple_equations(len(self.masses))
+        return equations(len(self.masses))
 
     def structure(self) -> tuple[int]:
         """The number of point masses (one compiled engine per number)."""
@@ -564,22 +565,49 @@ def _sorted(lam: np.ndarray) -> np.ndarray:
 
 
 class _Numeric:
-    """Lambdified (numpy) equations of the bicycle with ``n`` point masses."""
+    """Lambdified (numpy) equations of the bicycle with ``n`` point masses, each made on first
+    use (lambdifying all of them takes 5-10 s; a run of the compiled engine needs only ``A``,
+    the holonomic constraint and the points)."""
 
     def __init__(self, n: int) -> None:
+        self.eq = equations(n)
+        eq = self.eq
+        self._qargs = (eq.q[_ROLL], eq.q[_PITCH], eq.q[_STEER])
+
+    def _lambdify(self, args: Any, expr: Any, cse: bool = True) -> Any:
         import sympy as sp
 
-        eq = whipple_equations(n)
-        roll, pitch, steer = eq.q[_ROLL], eq.q[_PITCH], eq.q[_STEER]
-        args = (roll, pitch, steer, eq.u, eq.params)
-        self._MFAb = sp.lambdify(args, (eq.M, eq.F, eq.A, eq.b), "numpy", cse=True)
-        self._A = sp.lambdify((roll, pitch, steer, eq.params), eq.A, "numpy", cse=True)
-        self._energy = sp.lambdify(args, eq.energy, "numpy", cse=True)
-        h = eq.holonomic
-        self._hol = sp.lambdify((roll, pitch, steer, eq.params), (h, sp.diff(h, pitch)), "numpy", cse=True)
-        self._kin = sp.lambdify((eq.q[2], eq.u), eq.kinematics, "numpy")
-        self.points = {name: sp.lambdify((*eq.q[:6], eq.params), tuple(vec), "numpy")
-                       for name, vec in eq.points.items()}
+        return sp.lambdify(args, expr, "numpy", cse=cse)
+
+    @functools.cached_property
+    def _MFAb(self) -> Any:
+        eq = self.eq
+        return self._lambdify((*self._qargs, eq.u, eq.params), (eq.M, eq.F, eq.A, eq.b))
+
+    @functools.cached_property
+    def _A(self) -> Any:
+        return self._lambdify((*self._qargs, self.eq.params), self.eq.A)
+
+    @functools.cached_property
+    def _energy(self) -> Any:
+        eq = self.eq
+        return self._lambdify((*self._qargs, eq.u, eq.params), eq.energy)
+
+    @functools.cached_property
+    def _hol(self) -> Any:
+        import sympy as sp
+
+        h = self.eq.holonomic
+        return self._lambdify((*self._qargs, self.eq.params), (h, sp.diff(h, self._qargs[1])))
+
+    @functools.cached_property
+    def _kin(self) -> Any:
+        return self._lambdify((self.eq.q[2], self.eq.u), self.eq.kinematics, cse=False)
+
+    @functools.cached_property
+    def points(self) -> dict[str, Any]:
+        eq = self.eq
+        return {name: self._lambdify((*eq.q[:6], eq.params), tuple(vec), cse=False) for name, vec in eq.points.items()}
 
     def MFAb(self, roll: Any, pitch: Any, steer: Any, u: Any, p: Any) -> tuple[np.ndarray, ...]:
         M, F, A, b = self._MFAb(roll, pitch, steer, tuple(u), tuple(p))
