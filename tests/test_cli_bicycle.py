@@ -171,8 +171,10 @@ def test_a_fall_is_reported_as_fell(cli):
 @pytest.mark.parametrize("args,needle", [
     (["--speed", "nan"], "--speed: cannot parse 'nan'"),
     (["--speed", "inf"], "--speed: cannot parse 'inf'"),
-    (["--speed", "1e300"], "energy of the initial state is not finite"),
-    (["--speed", "1e100"], "cannot integrate from this state"),
+    (["--speed", "1e300"], "--speed: speed = 1e+300 m/s is beyond the 100 m/s the command line takes"),
+    (["--speed", "-1e10"], "--speed: speed = -1e+10 m/s is beyond the 100 m/s"),
+    (["--steer-rate", "1e5"], "--steer-rate: steer_rate = 100000 rad/s is beyond the 100 rad/s"),
+    (["--state0", "0,0,0,0.1,0,0,0,0,0,0,-1e5"], "--state0: speed = 30000 m/s is beyond the 100 m/s"),
     (["--param", "m_X=1"], "--param m_X: unknown parameter 'm_X'; the bicycle has w, c, lam"),
     (["--param", "m_B"], "expected NAME=VALUE"),
     (["--param", "m_B=90", "--param", "m_B=80"], "--param m_B given twice"),
@@ -208,6 +210,8 @@ def test_bad_bicycle_input_exits_2_with_one_line(cli, tmp_path, args, needle):
     (["sweep", "--model", "bicycle", "--vary", "phi=0:1:2"], "cannot vary 'phi'"),
     (["section", "--model", "bicycle", "--vary-ic", "pitch=0:0.1"], "choose an initial condition (speed, roll"),
     (["section", "--model", "bicycle", "--coords", "theta,theta_dot"], "expected two state names"),
+    (["sweep", "--model", "bicycle", "--vary", "speed=0:1e5:3"], "speed beyond the 100 m/s"),
+    (["sweep", "--model", "bicycle", "--vary", "roll=0:1.2:3"], "roll = 1.2 is at or past the bicycle's 'fall'"),
 ])
 def test_options_of_the_other_body_and_bad_names_exit_2_with_one_line(cli, tmp_path, args, needle):
     """An option of the other body, an unknown model, the quad horizon of the bicycle, a can's

@@ -27,7 +27,8 @@ from ._words import event_words
 __all__ = ["InputError", "Warn", "stderr_warning", "option_name", "param_option", "param_texts", "base_case",
            "number", "resolve_model", "positive", "tolerance",
            "check_run", "warn_topple", "RunRequest", "run_request", "run_simulate", "simulate_summary",
-           "run_sensitivity", "event_words", "diagnostics", "check_quad", "check_before_events"]
+           "run_sensitivity", "event_words", "diagnostics", "check_quad", "check_before_events", "check_axis",
+           "check_initial_limits"]
 
 Warn = Callable[[str], None]
 
@@ -103,6 +104,45 @@ def _numbers(texts: Mapping[str, str | None], spell: Callable[[str], str]) -> di
     return out
 
 
+#: the largest initial speeds the command line takes, by model: (limit, unit) by initial
+#: condition.  Beyond them no bicycle rides and the runs only collapse their step size (the
+#: bicycle at 1e10 m/s spends its step budget of a sensitivity run in 90 s).
+INITIAL_LIMITS: dict[str, dict[str, tuple[float, str]]] = {
+    "bicycle": {"speed": (100.0, "m/s"), "roll_rate": (100.0, "rad/s"), "steer_rate": (100.0, "rad/s")}}
+
+
+def check_initial_limits(model: Any, y0: Sequence[float], given: Mapping[str, float], state0: str | None) -> None:
+    """``ValueError`` if an initial condition of ``y0`` is beyond :data:`INITIAL_LIMITS`,
+    naming where it came from (its option, ``--state0`` or the case)."""
+    limits = INITIAL_LIMITS.get(model.name)
+    if not limits:
+        return
+    values = model.initial_values(y0)
+    for name, (limit, unit) in limits.items():
+        if not abs(values[name]) <= limit * (1 + 1e-12):  # (the speed of upright(100) is 100 to rounding)
+            where = option_name(name) if name in given else "--state0" if state0 is not None else "the case"
+            raise ValueError(f"{where}: {name} = {values[name]:.6g} {unit} is beyond the {limit:g} {unit} the command "
+                             f"line takes for the {model.name}")
+
+
+def check_axis(model: Any, name: str, start: float, stop: float, option: str) -> None:
+    """:class:`InputError` if a sweep axis of an initial condition goes beyond
+    :data:`INITIAL_LIMITS` or past a terminal event of a model with such limits (the
+    bicycle's fall), where its points could only spend their step budget; ``option`` is
+    the axis's text.  (The can's axes are left to the checks of its points, as before.)"""
+    if model.name not in INITIAL_LIMITS:
+        return
+    limit = INITIAL_LIMITS[model.name].get(name)
+    if limit is not None and not max(abs(start), abs(stop)) <= limit[0] * (1 + 1e-12):
+        raise InputError(f"{option}: {name} beyond the {limit[0]:g} {limit[1]} the command line takes for the "
+                         f"{model.name}")
+    try:
+        for v in (start, stop):
+            check_before_events(model, {name: v}, lambda n, v: f"{option}: {n} = {v:.6g}")
+    except ValueError as err:
+        raise InputError(str(err)) from None
+
+
 def check_before_events(model: Any, values: Mapping[str, float], subject: Callable[[str, float], str]) -> None:
     """``ValueError`` if a state component in ``values`` is at or past a terminal event of the
     model (the bicycle leaning pi/3 or more has fallen): no run can start there.
@@ -167,12 +207,14 @@ def resolve_model(case: str | None, params: Mapping[str, str | None], state0: st
         check_before_events(body, changes, lambda name, v: f"{option_name(name)} {v:.6g}")
         if state0 is not None:
             y0 = parse_state(state0, body.state_names)
+            body.check_state(y0)  # (first: the can's own words for a tilt at its wall)
             check_before_events(body, dict(zip(body.state_names, y0)), lambda name, v: f"--state0: {name} = {v:.6g}")
             if changes:
                 y0 = tuple(body.with_initial(y0, changes))
         else:
             y0 = base.state_for(body, changes)
         body.check_state(y0)
+        check_initial_limits(body, y0, changes, state0)
         import numpy as np
 
         with np.errstate(all="ignore"):

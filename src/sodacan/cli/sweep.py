@@ -150,7 +150,7 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
     or raised; its values are NaN or up to the failure): the map goes on, the count is
     reported, and plot-map shows such points apart from the done ones.
     """
-    from .._runs import event_words
+    from .._runs import check_axis, event_words
     from ..analysis.indicators import RECORD_DT
     from ..analysis.sweep import MAP_TOL, SweepError
     from ..analysis.sweep import sweep as run
@@ -173,6 +173,9 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
     rec = positive("--dt", dt, RECORD_DT)
     check_run(horizon, rec, tolerance)
     axes = [parse_axis(v) for v in vary]
+    for axis, text in zip(axes, vary):
+        if axis.name in can.initial_names():
+            check_axis(can, axis.name, axis.start, axis.stop, f"--vary {text!r}")
     if store.suffix.lower() != ".zarr":
         raise InputError(f"--store {store}: expected a directory name ending in .zarr")
     if not store.parent.is_dir():
