@@ -159,6 +159,14 @@ def test_analyses_answer_for_the_bicycle_in_json(cli, tmp_path):
     assert list(sec["component"].values) == list(Bicycle.state_names)
 
 
+def test_sensitivity_of_a_decaying_orbit_is_one_line_not_a_traceback(cli):
+    """At 5 m/s the benchmark bicycle is self-stable: ``mu_B`` barely grows and its lower
+    envelope has 2 points to t = 10, too few for ``fit_growth``; the command says so in one
+    line (exit 2) instead of the library's ValueError."""
+    line = one_error_line(cli("sensitivity", "--model", "bicycle", "--t-end", "10", "--quiet"))
+    assert "cannot fit the growth of log mu(t) to t = 10: only 2 envelope points" in line
+
+
 def test_a_fall_is_reported_as_fell(cli):
     """At 8 m/s from 0.5 rad of lean the benchmark bicycle falls (|roll| = pi/3) at t = 4.67:
     the summary says "fell at t = ..." and prints the constraint violation."""

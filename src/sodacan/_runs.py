@@ -28,7 +28,7 @@ __all__ = ["InputError", "Warn", "stderr_warning", "option_name", "param_option"
            "number", "resolve_model", "positive", "tolerance",
            "check_run", "warn_topple", "RunRequest", "run_request", "run_simulate", "simulate_summary",
            "run_sensitivity", "event_words", "diagnostics", "check_quad", "check_before_events", "check_axis",
-           "check_initial_limits"]
+           "check_initial_limits", "check_start"]
 
 Warn = Callable[[str], None]
 
@@ -111,18 +111,30 @@ INITIAL_LIMITS: dict[str, dict[str, tuple[float, str]]] = {
     "bicycle": {"speed": (100.0, "m/s"), "roll_rate": (100.0, "rad/s"), "steer_rate": (100.0, "rad/s")}}
 
 
-def check_initial_limits(model: Any, y0: Sequence[float], given: Mapping[str, float], state0: str | None) -> None:
-    """``ValueError`` if an initial condition of ``y0`` is beyond :data:`INITIAL_LIMITS`,
-    naming where it came from (its option, ``--state0`` or the case)."""
+def check_initial_limits(model: Any, y0: Sequence[float], where: Callable[[str], str]) -> None:
+    """``ValueError`` if an initial condition of ``y0`` is beyond :data:`INITIAL_LIMITS`;
+    ``where(name)`` says where it came from (its option, ``--state0``, the case)."""
     limits = INITIAL_LIMITS.get(model.name)
     if not limits:
         return
     values = model.initial_values(y0)
     for name, (limit, unit) in limits.items():
         if not abs(values[name]) <= limit * (1 + 1e-12):  # (the speed of upright(100) is 100 to rounding)
-            where = option_name(name) if name in given else "--state0" if state0 is not None else "the case"
-            raise ValueError(f"{where}: {name} = {values[name]:.6g} {unit} is beyond the {limit:g} {unit} the command "
-                             f"line takes for the {model.name}")
+            raise ValueError(f"{where(name)}: {name} = {values[name]:.6g} {unit} is beyond the {limit:g} {unit} the "
+                             f"command line takes for the {model.name}")
+
+
+def check_start(model: Any, y0: Sequence[float], where: str) -> None:
+    """:class:`InputError` if a state of a model with :data:`INITIAL_LIMITS` (the bicycle)
+    starts past a terminal event or beyond the limits (e.g. the orbits of a section;
+    ``where`` names them)."""
+    if model.name not in INITIAL_LIMITS:
+        return
+    try:
+        check_before_events(model, dict(zip(model.state_names, y0)), lambda n, v: f"{where}: {n} = {v:.6g}")
+        check_initial_limits(model, y0, lambda n: where)
+    except ValueError as err:
+        raise InputError(str(err)) from None
 
 
 def check_axis(model: Any, name: str, start: float, stop: float, option: str) -> None:
@@ -214,7 +226,8 @@ def resolve_model(case: str | None, params: Mapping[str, str | None], state0: st
         else:
             y0 = base.state_for(body, changes)
         body.check_state(y0)
-        check_initial_limits(body, y0, changes, state0)
+        check_initial_limits(body, y0, lambda name: option_name(name) if name in changes else
+                             "--state0" if state0 is not None else "the case")
         import numpy as np
 
         with np.errstate(all="ignore"):
@@ -427,7 +440,12 @@ def run_sensitivity(req: RunRequest, warn: Warn = stderr_warning,
         raise InputError(f"the run ended at t = {float(ds.t[-1]):.3g} ({ds.attrs['message']}): too short to fit")
     if ds.attrs["status"] < 0:
         warn(f"the run stopped at t = {float(ds.t[-1]):.6g} before --t-end {req.t_end:g}: {ds.attrs['message']}")
-    report = growth_report(ds)
+    try:
+        report = growth_report(ds)
+    except ValueError as err:  # fit_growth: too few envelope points, e.g. a decaying mu (a self-stable bicycle)
+        raise InputError(f"cannot fit the growth of log mu(t) to t = {float(ds.t[-1]):.6g}: {err} (does mu decay? "
+                         f"log mu(t_end) = {float(ds.log_mu.values[-1]):.3g}, log mu_B(t_end) = "
+                         f"{float(ds.log_mu_B.values[-1]):.3g})") from None
     import numpy as np
 
     report.update(req.model.diagnostics(np.stack([ds[n].values for n in req.model.state_names], axis=-1)))

@@ -50,7 +50,7 @@ def _coef(a: float) -> str:
 @app.command(short_help="Sensitivity log mu(t) of one orbit: regular or chaotic.",
              epilog="Examples:\n\n\b\n"
                     "  sodacan sensitivity --case fig2 --t-end 100 --plot fig4.png --json\n"
-                    "  sodacan sensitivity --model bicycle --speed 3 --roll 0.05 --t-end 5 --json")
+                    "  sodacan sensitivity --model bicycle --speed 7 --roll 0.05 --t-end 10 --json")
 @body_options
 def sensitivity(body: Body, t_end: TEndOpt = None,
                 dt: Annotated[Optional[str], typer.Option("--dt", metavar="FLOAT", help="Output spacing (default 0.01).")] = None,
@@ -81,7 +81,7 @@ def sensitivity(body: Body, t_end: TEndOpt = None,
              epilog="Examples:\n\n\b\n"
                     "  sodacan lyapunov --case fig3 --t-end 1000 --plot lyap.png --json\n"
                     "  sodacan lyapunov --case fig3 --table frictionless --t-end 2000\n"
-                    "  sodacan lyapunov --case pannier --speed 4 --t-end 100 --json")
+                    "  sodacan lyapunov --case pannier --speed 4 --t-end 20 --json")
 @body_options
 def lyapunov(body: Body, t_end: TEndOpt = None,
              interval: Annotated[Optional[str], typer.Option("--interval", metavar="FLOAT", help="Time between QR re-orthonormalisations (default 1).")] = None,

@@ -16,7 +16,7 @@ from ._common import Body, JsonOpt, TolOpt, app, body_options, check_output, emi
                     "  sodacan simulate --m-o 0.1 --state0 \"0,0.3,pi/8,-0.8,pi,0\" --t-end 50 --json\n"
                     "  sodacan simulate --case fig2 --mass 0.05@0.03,0,-H --t-end 100 --view view.html\n"
                     "  sodacan simulate --model bicycle --speed 5 --roll 0.05 --t-end 10 --plot bike.png -o bike.nc\n"
-                    "  sodacan simulate --model bicycle --speed 3 --param m_B=90 --mass 10@0.3,0.2,-0.5 --json")
+                    "  sodacan simulate --model bicycle --speed 4 --param m_B=90 --mass 5@0.3,0.2,-0.5 --json")
 @body_options
 def simulate(body: Body,
              t_end: Annotated[Optional[str], typer.Option("--t-end", metavar="FLOAT", help="Final time (default: the case's, 20 for the can, 10 for the bicycle).")] = None,

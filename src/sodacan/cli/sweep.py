@@ -289,7 +289,7 @@ SECTION_DEFAULTS = {"can": ("phi=0.05:0.4", "phi_dot", "theta,theta_dot"),
              epilog="Examples:\n\n\b\n"
                     "  sodacan section --case fig3 --m-o 0.03 --energy 0.7864 --state0 0,0.3,0.2,0,pi,0 \\\n"
                     "      --vary-ic theta_dot=-0.6:0.6 --orbits 10 --t-end 800 -o section.png\n"
-                    "  sodacan section --model bicycle --speed 4 --vary-ic roll=0.02:0.2 --orbits 4 --t-end 60 "
+                    "  sodacan section --model bicycle --speed 4.5 --vary-ic roll_rate=0.2:1 --orbits 3 --t-end 20 "
                     "-o bike-section.png")
 @body_options
 def section(body: Body,
@@ -308,6 +308,7 @@ def section(body: Body,
     """Poincare section: crossings of phi_dot = 0 at maxima of phi (the bicycle: of roll = 0, leaning
     to the right), several orbits on one energy level."""
     from .._parse import parse_number
+    from .._runs import check_axis, check_start
     from ..analysis.section import SectionError, orbits_on_energy_level, poincare_section, read_states
     from ..analysis.sweep import MAP_TOL
     from ..engine.solver import MAX_GRID_POINTS
@@ -339,12 +340,15 @@ def section(body: Body,
             if not eq or len(parts) != 2:
                 raise InputError(f"--vary-ic {vary_ic!r}: expected NAME=START:STOP, e.g. {default_ic}")
             name, lo, hi = key.strip(), parse_number(parts[0]), parse_number(parts[1])
+            check_axis(can, name, lo, hi, f"--vary-ic {vary_ic or default_ic!r}")
             if orbits < 1:
                 raise InputError(f"--orbits must be >= 1, got {orbits}")
             ics, skipped = orbits_on_energy_level(can, y0, E, name, lo, hi, orbits, rate=rate)
             for v in skipped:
                 print(f"sodacan: warning: {name}(0) = {v:.6g}: no {rate} reaches E = {E:.6g}; orbit skipped",
                       file=sys.stderr)
+        for k, y in enumerate(ics):
+            check_start(can, y, f"--states {states}, state {k + 1}" if states is not None else f"orbit {k + 1}")
         ds = poincare_section(can, ics, horizon, tol=tolerance, megno=megno)
     except UnicodeDecodeError:
         raise InputError(f"--states {states}: not a text file") from None
