@@ -16,7 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..model.drawing import Drawing
-from ._shapes import _model, check_trajectory
+from ._shapes import _model, check_trajectory, sampled_columns
 
 __all__ = ["DrawnRun", "drawn_run", "event_note"]
 
@@ -38,16 +38,7 @@ def drawn_run(ds: Any, times: Sequence[float] | np.ndarray | None = None) -> Dra
     ``ValueError`` outside the run's time range)."""
     check_trajectory(ds)
     model = _model(ds)
-    t_all = np.asarray(ds["t"].values, dtype=float)
-    names = list(model.state_names) + list(model.aux_names)
-    cols = {n: np.asarray(ds[n].values, dtype=float) for n in names}
-    if times is None:
-        t = t_all
-    else:
-        t = np.asarray(times, dtype=float).ravel()
-        if t.size and (t.min() < t_all[0] - 1e-9 or t.max() > t_all[-1] + 1e-9):
-            raise ValueError(f"times must lie in [{t_all[0]:g}, {t_all[-1]:g}]")
-        cols = {n: np.interp(t, t_all, c) for n, c in cols.items()}
+    _, t, _, cols = sampled_columns(ds, model, times)
     states = np.stack([cols[n] for n in model.state_names], axis=-1)
     aux = np.stack([cols[n] for n in model.aux_names], axis=-1) if model.aux_names else np.empty((len(t), 0))
     drawing = model.drawing(states, aux)

@@ -223,6 +223,22 @@ def check_trajectory(ds: Any) -> None:
         raise ValueError(f"cannot draw a {model.name!r} run: its model has no drawing (Model.drawing)")
 
 
+def sampled_columns(ds: Any, model: Any, times: Sequence[float] | np.ndarray | None) -> tuple[
+        np.ndarray, np.ndarray, dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """``(t_all, t, samples, cols)``: the run's times, the drawn times (``times``, default
+    the run's own), and its state and quadrature columns at its samples and at ``t`` (linear
+    interpolation); ``ValueError`` for times outside the run."""
+    t_all = np.asarray(ds["t"].values, dtype=float)
+    names = list(model.state_names) + list(model.aux_names)
+    samples = {n: np.asarray(ds[n].values, dtype=float) for n in names}
+    if times is None:
+        return t_all, t_all, samples, samples
+    t = np.asarray(times, dtype=float).ravel()
+    if t.size and (t.min() < t_all[0] - 1e-9 or t.max() > t_all[-1] + 1e-9):
+        raise ValueError(f"times must lie in [{t_all[0]:g}, {t_all[-1]:g}]")
+    return t_all, t, samples, {n: np.interp(t, t_all, c) for n, c in samples.items()}
+
+
 def can_outline(ds: Any, times: Sequence[float] | np.ndarray | None = None,
                 height: float | None = None) -> CanOutline:
     """The drawn can of a trajectory Dataset (from :func:`sodacan.simulate` or a ``.nc`` file).
@@ -237,17 +253,7 @@ def can_outline(ds: Any, times: Sequence[float] | np.ndarray | None = None,
     """
     check_trajectory(ds)
     can = _can(ds)
-    t_all = np.asarray(ds["t"].values, dtype=float)
-    names = list(can.state_names) + list(can.aux_names)
-    cols = {n: np.asarray(ds[n].values, dtype=float) for n in names}
-    if times is None:
-        t = t_all
-    else:
-        t = np.asarray(times, dtype=float).ravel()
-        if t.size and (t.min() < t_all[0] - 1e-9 or t.max() > t_all[-1] + 1e-9):
-            raise ValueError(f"times must lie in [{t_all[0]:g}, {t_all[-1]:g}]")
-        samples = dict(cols)
-        cols = {n: np.interp(t, t_all, c) for n, c in cols.items()}
+    t_all, t, samples, cols = sampled_columns(ds, can, times)
     states = np.stack([cols[n] for n in can.state_names], axis=-1)
     aux = np.stack([cols[n] for n in can.aux_names], axis=-1)
     if times is not None and can.table == "frictionless":
