@@ -218,7 +218,7 @@ def test_bad_bicycle_input_exits_2_with_one_line(cli, tmp_path, args, needle):
     (["sweep", "--model", "bicycle", "--vary", "phi=0:1:2"], "cannot vary 'phi'"),
     (["section", "--model", "bicycle", "--vary-ic", "pitch=0:0.1"], "choose an initial condition (speed, roll"),
     (["section", "--model", "bicycle", "--coords", "theta,theta_dot"], "expected two state names"),
-    (["sweep", "--model", "bicycle", "--vary", "speed=0:1e5:3"], "speed beyond the 100 m/s"),
+    (["sweep", "--model", "bicycle", "--vary", "speed=0:1e5:3"], "speed = 100000 m/s is beyond the 100 m/s"),
     (["sweep", "--model", "bicycle", "--vary", "roll=0:1.2:3"], "roll = 1.2 is at or past the bicycle's 'fall'"),
 ])
 def test_options_of_the_other_body_and_bad_names_exit_2_with_one_line(cli, tmp_path, args, needle):

@@ -28,7 +28,7 @@ __all__ = ["InputError", "Warn", "stderr_warning", "option_name", "param_option"
            "number", "resolve_model", "positive", "tolerance",
            "check_run", "warn_topple", "RunRequest", "run_request", "run_simulate", "simulate_summary",
            "run_sensitivity", "event_words", "diagnostics", "check_quad", "check_before_events", "check_axis",
-           "check_initial_limits", "check_start"]
+           "check_initial_limits", "check_start", "check_limit"]
 
 Warn = Callable[[str], None]
 
@@ -111,17 +111,21 @@ INITIAL_LIMITS: dict[str, dict[str, tuple[float, str]]] = {
     "bicycle": {"speed": (100.0, "m/s"), "roll_rate": (100.0, "rad/s"), "steer_rate": (100.0, "rad/s")}}
 
 
+def check_limit(model: Any, name: str, value: float, where: str) -> None:
+    """``ValueError`` if the initial condition ``name`` is beyond :data:`INITIAL_LIMITS`
+    (``where``: its option, ``--state0``, the case)."""
+    limit = INITIAL_LIMITS.get(model.name, {}).get(name)
+    if limit is not None and not abs(value) <= limit[0] * (1 + 1e-12):  # (upright(100)'s speed: 100 to rounding)
+        raise ValueError(f"{where}: {name} = {value:.6g} {limit[1]} is beyond the {limit[0]:g} {limit[1]} the "
+                         f"command line takes for the {model.name}")
+
+
 def check_initial_limits(model: Any, y0: Sequence[float], where: Callable[[str], str]) -> None:
     """``ValueError`` if an initial condition of ``y0`` is beyond :data:`INITIAL_LIMITS`;
     ``where(name)`` says where it came from (its option, ``--state0``, the case)."""
-    limits = INITIAL_LIMITS.get(model.name)
-    if not limits:
-        return
-    values = model.initial_values(y0)
-    for name, (limit, unit) in limits.items():
-        if not abs(values[name]) <= limit * (1 + 1e-12):  # (the speed of upright(100) is 100 to rounding)
-            raise ValueError(f"{where(name)}: {name} = {values[name]:.6g} {unit} is beyond the {limit:g} {unit} the "
-                             f"command line takes for the {model.name}")
+    if model.name in INITIAL_LIMITS:
+        for name, value in model.initial_values(y0).items():
+            check_limit(model, name, value, where(name))
 
 
 def check_start(model: Any, y0: Sequence[float], where: str) -> None:
@@ -144,12 +148,9 @@ def check_axis(model: Any, name: str, start: float, stop: float, option: str) ->
     the axis's text.  (The can's axes are left to the checks of its points, as before.)"""
     if model.name not in INITIAL_LIMITS:
         return
-    limit = INITIAL_LIMITS[model.name].get(name)
-    if limit is not None and not max(abs(start), abs(stop)) <= limit[0] * (1 + 1e-12):
-        raise InputError(f"{option}: {name} beyond the {limit[0]:g} {limit[1]} the command line takes for the "
-                         f"{model.name}")
     try:
         for v in (start, stop):
+            check_limit(model, name, v, option)
             check_before_events(model, {name: v}, lambda n, v: f"{option}: {n} = {v:.6g}")
     except ValueError as err:
         raise InputError(str(err)) from None
@@ -217,19 +218,23 @@ def resolve_model(case: str | None, params: Mapping[str, str | None], state0: st
         if wrong:
             raise ValueError(f"{option_name(wrong[0])} is not an initial condition of the {body.name}")
         check_before_events(body, changes, lambda name, v: f"{option_name(name)} {v:.6g}")
-        if state0 is not None:
-            y0 = parse_state(state0, body.state_names)
-            body.check_state(y0)  # (first: the can's own words for a tilt at its wall)
-            check_before_events(body, dict(zip(body.state_names, y0)), lambda name, v: f"--state0: {name} = {v:.6g}")
-            if changes:
-                y0 = tuple(body.with_initial(y0, changes))
-        else:
-            y0 = base.state_for(body, changes)
-        body.check_state(y0)
-        check_initial_limits(body, y0, lambda name: option_name(name) if name in changes else
-                             "--state0" if state0 is not None else "the case")
+        for name, v in changes.items():  # (before the state is made of them: no overflow there)
+            check_limit(body, name, v, option_name(name))
         import numpy as np
 
+        with np.errstate(all="ignore"):  # a state that overflows is refused below as not finite
+            if state0 is not None:
+                y0 = parse_state(state0, body.state_names)
+                body.check_state(y0)  # (first: the can's own words for a tilt at its wall)
+                check_before_events(body, dict(zip(body.state_names, y0)),
+                                    lambda name, v: f"--state0: {name} = {v:.6g}")
+                if changes:
+                    y0 = tuple(body.with_initial(y0, changes))
+            else:
+                y0 = base.state_for(body, changes)
+            body.check_state(y0)
+            check_initial_limits(body, y0, lambda name: option_name(name) if name in changes else
+                                 "--state0" if state0 is not None else "the case")
         with np.errstate(all="ignore"):
             energy = float(body.energy(y0))
         if not math.isfinite(energy):
