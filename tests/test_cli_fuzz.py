@@ -11,6 +11,14 @@ Runs are kept tiny by construction: every horizon is drawn from short valid valu
 invalid ones, sweeps run in-process (``--workers 1``) on at most a few points, animations
 at a few frames, and ``reproduce`` only gets output directories it must refuse.  A hang
 is caught by an alarm (:data:`CAP` seconds per example).
+
+The bicycle (``--model bicycle``, issue 14) gets the same treatment with its own options
+(``--speed``, ``--roll``, ``--steer``, the rates, ``--param NAME=VALUE``, masses in
+rear-frame coordinates, 11-number states) and some of the can's, which it must refuse.
+Its valid values keep away from the steer angle (~1.6 rad) where the no-slip constraints
+are singular: a run into it spends its whole step budget (~20 s, minutes for the tangent
+systems), a limit of the model, not of the command line.  Its engines are compiled (or
+loaded) by a fixture, outside the alarm, and only with 0 and 1 point masses.
 """
 
 from __future__ import annotations
@@ -71,6 +79,35 @@ MODEL = {"--case": CASE, "--m": NUMBER, "--R": NUMBER, "--H": NUMBER, "--A": NUM
          "--m-o": NUMBER, "--mass": MASS, "--table": TABLE, "--state0": STATE, "--tol": NUMBER}
 
 
+#: the bicycle's options, and some of the can's (errors with --model bicycle)
+BIKE_MODEL = st.sampled_from(["bicycle", "bicycle", "bicycle", "Bicycle ", "can", "", "truck", "\x00"])
+BIKE_SPEED = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["5", "4", "6.5", "0", "-2", "100", "101",
+                                                                           "1e3"]))
+ROLL = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.05", "-0.1", "pi/8", "1", "pi/3", "-pi/3",
+                                                                     "1.5", "pi/2"]))
+STEER = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.05", "-0.1", "pi/8", "-pi/8", "0.5", "3"]))
+RATE = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.5", "-1", "2", "100.5", "1e5"]))
+PARAM = st.one_of(
+    st.builds(lambda n, v: f"{n}={v}",
+              st.sampled_from(["m_B", "c", "lam", "w", "r_F", "I_Bxz", "g", "mass1.y", "mass2", "m_o", "", "M_B"]),
+              st.sampled_from(["90", "0.1", "pi/10", "-1", "0", "nan", "1e308", "", "x", "1e-320", "pi/2"])),
+    st.sampled_from(["m_B", "=1", "m_B=1=2", "", "m_B=__import__('os')"]), st.text(max_size=8))
+BIKE_MASS = st.one_of(st.sampled_from(["10@0.3,0.2,-0.5", "5@0,0.2,-0.4", "0@0,0,0", "-1@0,0,0", "nan@0,0,0",
+                                       "1e308@0,0,0", "1@R,0,0", "1@0,0", "", "1@0,1e308,0", "1@pi,0,-1"]),
+                      st.text(max_size=10))
+BIKE_STATE = st.sampled_from(["0,0,0,0.05,0,0,0,0,0,0,-16.66", "0,0,0,0.1,0.1,0,0,0,0,0,-10",
+                              "0,0,0,1.1,0,0,0,0,0,0,-10", "0,0,0,1.6,0,0,0,0,0,0,-10", "0,0.3,pi/8,-0.8,pi,0",
+                              ",,,,,,,,,,", "nan,0,0,0,0,0,0,0,0,0,0", "0,0,0,0,0,0,0,0,0,0,-1e5", "0,0,0,0,0,0,0,0,0,0,0",
+                              "1,2,3,0.2,0,0,4,5,0.1,-0.2,-12", "0,0,0,0,0,0,0,0,0,0,0,0"])
+#: horizons: valid ones more often (more runs), and the hostile ones but e**e**e (3.8e6 s: a valid request
+#: the bicycle, ~15 us a step, takes an hour to honour)
+BIKE_HOSTILE = [h for h in HOSTILE_NUMBERS if h != "e**e**e"]
+BIKE_T = st.sampled_from(["0.05", "0.1", "0.03"] * 2 + BIKE_HOSTILE)
+BIKE = {"--case": st.sampled_from(["bicycle", "fig3", "", "fig9", "BICYCLE"]), "--speed": BIKE_SPEED, "--roll": ROLL,
+        "--steer": STEER, "--roll-rate": RATE, "--steer-rate": RATE, "--param": PARAM, "--state0": BIKE_STATE,
+        "--tol": NUMBER, "--m-o": NUMBER, "--table": TABLE}
+
+
 def options(spec: dict[str, st.SearchStrategy[str]], required: dict[str, st.SearchStrategy[str]] | None = None,
             flags: tuple[str, ...] = ()) -> st.SearchStrategy[list[str]]:
     """argv of some of the options of ``spec`` (each with a drawn value), all of ``required``,
@@ -116,6 +153,26 @@ def inputs(tmp_path_factory):
     (d / "text.nc").write_text("not a netcdf\n")
     (d / "binary.txt").write_bytes(os.urandom(64))
     return d
+
+
+@pytest.fixture(scope="module")
+def bike_engines(inputs):
+    """The bicycle's engines (state, one tangent vector, full Jacobian; 0 and 1 masses)
+    compiled or loaded before the alarm-capped examples."""
+    from sodacan.cli import main
+
+    d = inputs / "bike"
+    d.mkdir(exist_ok=True)
+    for argv in (["simulate", "--model", "bicycle", "--t-end", "0.05"],
+                 ["simulate", "--model", "bicycle", "--mass", "1@0,0,0", "--t-end", "0.05"],
+                 ["sensitivity", "--model", "bicycle", "--t-end", "0.1", "--quiet"],
+                 *(["sweep", "--model", "bicycle", *extra, "--vary", "roll=0:0.1:2", "--t-end", "0.05", "--workers",
+                    "1", "--quiet", "--store", str(d / f"warm{k}.zarr")]
+                   for k, extra in enumerate(([], ["--mass", "1@0,0,0"])))):
+        with pytest.raises(SystemExit) as exc, contextlib.redirect_stdout(io.StringIO()):
+            main(argv)
+        assert exc.value.code == 0, argv
+    return inputs
 
 
 class Hang(Exception):
@@ -262,6 +319,56 @@ def test_fuzz_plot_map(store, argv, tmp_path_factory, inputs):
     ("--json", "--no-megno")))
 def test_fuzz_section(argv, tmp_path_factory, inputs):
     check(["section", *argv], tmp_path_factory.mktemp("sec"), inputs)
+
+
+# ---- the bicycle -----------------------------------------------------------------------------
+BIKE_VARY = st.one_of(
+    st.builds(lambda n, a, b, k: f"{n}={a}:{b}:{k}",
+              st.sampled_from(["speed", "roll", "steer", "roll_rate", "mass1.y", "m_B", "c", "phi", "bogus", ""]),
+              st.sampled_from(["0", "0.1", "pi/8", "nan", "-1", "1e308", ""]),
+              st.sampled_from(["0.3", "0.2", "inf", "x", "0"]), st.sampled_from(["1", "2", "0", "-2", "1e9", "x", ""])),
+    st.sampled_from(["speed", "speed=", "speed=4:6", "roll=0:pi/2:2", "speed=0:1e3:2", ":::"]), st.text(max_size=10))
+
+
+@FUZZ
+@given(argv=options({**BIKE, "--mass": BIKE_MASS, "--dt": NUMBER, "-o": path(NC), "--plot": path(FIG),
+                     "--animate": path(GIF)}, {"--model": BIKE_MODEL, "--t-end": BIKE_T}, ("--json",)))
+def test_fuzz_simulate_bicycle(argv, tmp_path_factory, bike_engines):
+    check(["simulate", *argv], tmp_path_factory.mktemp("bsim"), bike_engines)
+
+
+@FUZZ
+@given(argv=options({**BIKE, "--dt": NUMBER, "--plot": path(FIG)}, {"--model": BIKE_MODEL, "--t-end": BIKE_T},
+                    ("--json",)))
+def test_fuzz_sensitivity_bicycle(argv, tmp_path_factory, bike_engines):
+    check(["sensitivity", "--quiet", *argv], tmp_path_factory.mktemp("bsens"), bike_engines)
+
+
+@FUZZ
+@given(argv=options({**BIKE, "--interval": NUMBER, "--k": INT, "--plot": path(FIG)},
+                    {"--model": BIKE_MODEL, "--t-end": st.sampled_from(["0.2", "0.1"] + BIKE_HOSTILE)}, ("--json",)))
+def test_fuzz_lyapunov_bicycle(argv, tmp_path_factory, bike_engines):
+    check(["lyapunov", "--quiet", "--interval", "0.05", *argv], tmp_path_factory.mktemp("blya"), bike_engines)
+
+
+@FUZZ
+@given(argv=options({**BIKE, "--mass": BIKE_MASS, "--vary": BIKE_VARY, "--interval": NUMBER, "--dt": NUMBER},
+                    {"--model": BIKE_MODEL, "--vary": BIKE_VARY, "--store": path(ZARR), "--t-end": BIKE_T},
+                    ("--json",)))
+def test_fuzz_sweep_bicycle(argv, tmp_path_factory, bike_engines):
+    check(["sweep", "--quiet", "--workers", "1", *argv], tmp_path_factory.mktemp("bsweep"), bike_engines)
+
+
+@FUZZ
+@given(argv=options({**BIKE, "--energy": NUMBER, "--vary-ic": st.sampled_from(
+    ["roll=0.02:0.2", "speed=4:6", "roll_rate=0:1", "pitch=0:1", "roll=1:1.3", "steer=0:1e308", "speed=0:1e3", ""]),
+    "--rate": st.sampled_from(["rear_wheel_rate", "roll_rate", "steer_rate", "phi_dot", "roll", ""]),
+    "--coords": st.sampled_from(["steer,steer_rate", "roll,roll_rate", "theta,theta_dot", "x", "yaw,rear_wheel"]),
+    "-o": path(FIG), "--data": path(NC)},
+    {"--model": BIKE_MODEL, "--t-end": st.sampled_from(["2", "1"] + BIKE_HOSTILE),
+     "--orbits": st.sampled_from(["1", "2", "0"])}, ("--json", "--no-megno")))
+def test_fuzz_section_bicycle(argv, tmp_path_factory, bike_engines):
+    check(["section", *argv], tmp_path_factory.mktemp("bsec"), bike_engines)
 
 
 RUNS = st.sampled_from(["{in}/run.nc", "{in}/junk.nc", "{in}/text.nc", "{in}/missing.nc", "{in}/map.zarr", "{in}",
