@@ -44,10 +44,10 @@ def quad_passage(model: Any, Y: np.ndarray, t0: float, t1: float, t_eval: np.nda
     ``out.quad_at``; when heyoka is missing, the quad engine cannot compile the model (the
     bicycle's equations) or the quad run fails too, ``failed`` and ``tol`` unchanged.
     """
-    from ..engine.precise import PrecisionUnavailable, available, check_quad_model, solve_quad
+    from ..engine.precise import PrecisionUnavailable, available, solve_quad, supports_quad
     from ..engine.solver import solve
 
-    if not available():
+    if not available() or not supports_quad(model):
         return failed, tol
     n = model.n_state
     # only a passage the orbit itself gets through: the failure is the tangent vectors' round-off
@@ -56,10 +56,6 @@ def quad_passage(model: Any, Y: np.ndarray, t0: float, t1: float, t_eval: np.nda
     out.steps += probe.steps
     out.nfev += probe.nfev
     if probe.status < 0:
-        return failed, tol
-    try:
-        check_quad_model(model)
-    except ValueError:  # a model the quad engine cannot compile (the bicycle): the failure stands
         return failed, tol
     try:
         sol = solve_quad(model, Y, t0, t1, t_eval, system="tangent", tol=PASSAGE_TOL, events=events, form=form,

@@ -49,7 +49,6 @@ References
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 import warnings
@@ -59,7 +58,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..base import Event, Model, PointMass, check_point_masses, register_model, replace_point_masses
-from .derivation import BASE_PARAMS, INDEPENDENT, Q_NAMES, U_NAMES, whipple_equations
+from .derivation import BASE_PARAMS, INDEPENDENT, Q_NAMES, U_NAMES
+from ._stored import equations
 
 __all__ = ["BENCHMARK", "STATE_NAMES", "Bicycle"]
 
@@ -155,6 +155,8 @@ class Bicycle(Model):
     default_section: ClassVar[tuple[str, float, int] | None] = ("roll", 0.0, 1)
     #: the roll angle at which the bicycle has fallen (terminal event)
     fall_roll: ClassVar[float] = math.pi / 3
+    #: the steer angle at which the handlebar has jackknifed (terminal event; 80 degrees)
+    jackknife_steer: ClassVar[float] = math.radians(80.0)
 
     def __post_init__(self) -> None:
         for field in BASE_PARAMS:
@@ -274,17 +276,18 @@ class Bicycle(Model):
     def symbolic(self, form: str | None = None) -> Any:
         """The equations as SymPy expressions: :class:`~.derivation.WhippleEquations`
         (``M, F, A, b``, kinematics, holonomic constraint, energy, points)."""
-        return whipple_equations(len(self.masses))
+        return equations(len(self.masses))
 
     def structure(self) -> tuple[int]:
         """The number of point masses (one compiled engine per number)."""
         return (len(self.masses),)
 
     def source_files(self) -> tuple[str, ...]:
-        """The derivation, the engine writer and this module."""
+        """The files the compiled engine is generated from: the derivation and the engine
+        writer (not this module: its numpy side does not enter the generated code)."""
         from . import compiled, derivation
 
-        return (derivation.__file__, compiled.__file__, __file__)
+        return (derivation.__file__, compiled.__file__)
 
     def engine_source(self, form: str) -> str:
         """The compiled engine's source (:func:`.compiled.engine_source`)."""
@@ -464,13 +467,26 @@ class Bicycle(Model):
                 out[f"{axis}_{name}"] = np.broadcast_to(np.asarray(value, dtype=float), y.shape[:-1]).copy()
         return out
 
+    def drawing(self, states: Any, aux: Any = None) -> Any:
+        """What :mod:`sodacan.viz` draws of the bicycle at these states (one per frame): see
+        :func:`.drawing.bicycle_drawing`."""
+        from .drawing import bicycle_drawing
+
+        return bicycle_drawing(self, states)
+
     def events(self, stop: bool = True, limit: float | None = None) -> tuple[Event, ...]:
-        """Falling: ``|roll|`` reaches ``limit`` (default :attr:`fall_roll`, pi/3; terminal);
-        none when ``stop`` is false."""
+        """The bicycle's terminal events (none when ``stop`` is false): it has fallen when
+        ``|roll|`` reaches ``limit`` (default :attr:`fall_roll`, pi/3), or when the handlebar
+        has turned to ``|steer| =`` :attr:`jackknife_steer` (80 degrees), the crash that ends
+        most falls: a little beyond 90 degrees (where the front wheel rolls across the rear
+        frame's heading) the no-slip constraints no longer determine the yaw rate and the
+        equations are singular."""
         if not stop:
             return ()
         limit = self.fall_roll if limit is None else float(limit)
-        return (Event(_ROLL, limit, +1, True, "fall"), Event(_ROLL, -limit, -1, True, "fall"))
+        js = self.jackknife_steer
+        return (Event(_ROLL, limit, +1, True, "fall"), Event(_ROLL, -limit, -1, True, "fall"),
+                Event(_STEER, js, +1, True, "jackknife"), Event(_STEER, -js, -1, True, "jackknife"))
 
     # -- linearisation about upright straight running --------------------------------------------
     def _check_upright_equilibrium(self) -> None:
@@ -549,22 +565,49 @@ def _sorted(lam: np.ndarray) -> np.ndarray:
 
 
 class _Numeric:
-    """Lambdified (numpy) equations of the bicycle with ``n`` point masses."""
+    """Lambdified (numpy) equations of the bicycle with ``n`` point masses, each made on first
+    use (lambdifying all of them takes 5-10 s; a run of the compiled engine needs only ``A``,
+    the holonomic constraint and the points)."""
 
     def __init__(self, n: int) -> None:
+        self.eq = equations(n)
+        eq = self.eq
+        self._qargs = (eq.q[_ROLL], eq.q[_PITCH], eq.q[_STEER])
+
+    def _lambdify(self, args: Any, expr: Any, cse: bool = True) -> Any:
         import sympy as sp
 
-        eq = whipple_equations(n)
-        roll, pitch, steer = eq.q[_ROLL], eq.q[_PITCH], eq.q[_STEER]
-        args = (roll, pitch, steer, eq.u, eq.params)
-        self._MFAb = sp.lambdify(args, (eq.M, eq.F, eq.A, eq.b), "numpy", cse=True)
-        self._A = sp.lambdify((roll, pitch, steer, eq.params), eq.A, "numpy", cse=True)
-        self._energy = sp.lambdify(args, eq.energy, "numpy", cse=True)
-        h = eq.holonomic
-        self._hol = sp.lambdify((roll, pitch, steer, eq.params), (h, sp.diff(h, pitch)), "numpy", cse=True)
-        self._kin = sp.lambdify((eq.q[2], eq.u), eq.kinematics, "numpy")
-        self.points = {name: sp.lambdify((*eq.q[:6], eq.params), tuple(vec), "numpy")
-                       for name, vec in eq.points.items()}
+        return sp.lambdify(args, expr, "numpy", cse=cse)
+
+    @functools.cached_property
+    def _MFAb(self) -> Any:
+        eq = self.eq
+        return self._lambdify((*self._qargs, eq.u, eq.params), (eq.M, eq.F, eq.A, eq.b))
+
+    @functools.cached_property
+    def _A(self) -> Any:
+        return self._lambdify((*self._qargs, self.eq.params), self.eq.A)
+
+    @functools.cached_property
+    def _energy(self) -> Any:
+        eq = self.eq
+        return self._lambdify((*self._qargs, eq.u, eq.params), eq.energy)
+
+    @functools.cached_property
+    def _hol(self) -> Any:
+        import sympy as sp
+
+        h = self.eq.holonomic
+        return self._lambdify((*self._qargs, self.eq.params), (h, sp.diff(h, self._qargs[1])))
+
+    @functools.cached_property
+    def _kin(self) -> Any:
+        return self._lambdify((self.eq.q[2], self.eq.u), self.eq.kinematics, cse=False)
+
+    @functools.cached_property
+    def points(self) -> dict[str, Any]:
+        eq = self.eq
+        return {name: self._lambdify((*eq.q[:6], eq.params), tuple(vec), cse=False) for name, vec in eq.points.items()}
 
     def MFAb(self, roll: Any, pitch: Any, steer: Any, u: Any, p: Any) -> tuple[np.ndarray, ...]:
         M, F, A, b = self._MFAb(roll, pitch, steer, tuple(u), tuple(p))
