@@ -167,13 +167,15 @@ def test_sensitivity_of_a_decaying_orbit_is_one_line_not_a_traceback(cli):
     assert "cannot fit the growth of log mu(t) to t = 10: only 2 envelope points" in line
 
 
-def test_a_fall_is_reported_as_fell(cli):
+def test_a_fall_is_reported_as_fell(cli, tmp_path):
     """At 8 m/s from 0.5 rad of lean the benchmark bicycle falls (|roll| = pi/3) at t = 4.67:
-    the summary says "fell at t = ..." and prints the constraint violation."""
-    res = cli("simulate", "--model", "bicycle", "--speed", "8", "--roll", "0.5", "--t-end", "5")
+    the summary says "fell at t = ..." and prints the constraint violation; ``--view`` draws it."""
+    page = tmp_path / "bike.html"
+    res = cli("simulate", "--model", "bicycle", "--speed", "8", "--roll", "0.5", "--t-end", "5", "--view", str(page))
     assert res.returncode == 0, res.stderr
     first = res.stdout.splitlines()[0]
     assert "fell at t = 4.66" in first and "constraint violation = " in first and "topple" not in first
+    assert page.stat().st_size > 10_000
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -197,7 +199,7 @@ def test_a_fall_is_reported_as_fell(cli):
     (["--table", "frictionless"], "--table is an option of the can"),
     (["--case", "fig3"], "--case fig3 is a preset of the can, not of the bicycle"),
     (["--precision", "quad"], "--precision quad is not available for the bicycle"),
-    (["--animate", "{d}/bike.gif"], "--animate: the animation and the viewer draw the can"),
+    (["--steer", "1.4"], "--steer 1.4 is at or past the bicycle's 'jackknife' at steer = +1.39626"),
 ])
 def test_bad_bicycle_input_exits_2_with_one_line(cli, tmp_path, args, needle):
     """Each bad input of ``simulate --model bicycle``: exit code 2, one line naming it, no

@@ -15,10 +15,8 @@ is caught by an alarm (:data:`CAP` seconds per example).
 The bicycle (``--model bicycle``, issue 14) gets the same treatment with its own options
 (``--speed``, ``--roll``, ``--steer``, the rates, ``--param NAME=VALUE``, masses in
 rear-frame coordinates, 11-number states) and some of the can's, which it must refuse.
-Its valid values keep away from the steer angle (~1.6 rad) where the no-slip constraints
-are singular: a run into it spends its whole step budget (~20 s, minutes for the tangent
-systems), a limit of the model, not of the command line.  Its engines are compiled (or
-loaded) by a fixture, outside the alarm, and only with 0 and 1 point masses.
+Its engines are compiled (or loaded) by a fixture, outside the alarm, and only with 0 and
+1 point masses.
 """
 
 from __future__ import annotations
@@ -85,7 +83,8 @@ BIKE_SPEED = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["5", "
                                                                            "1e3"]))
 ROLL = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.05", "-0.1", "pi/8", "1", "pi/3", "-pi/3",
                                                                      "1.5", "pi/2"]))
-STEER = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.05", "-0.1", "pi/8", "-pi/8", "0.5", "3"]))
+STEER = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.05", "-0.1", "pi/8", "-pi/8", "1.39", "1.5",
+                                                                      "3"]))
 RATE = st.one_of(st.sampled_from(HOSTILE_NUMBERS), st.sampled_from(["0", "0.5", "-1", "2", "100.5", "1e5"]))
 PARAM = st.one_of(
     st.builds(lambda n, v: f"{n}={v}",

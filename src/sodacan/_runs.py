@@ -377,7 +377,7 @@ def check_quad(model: Any, what: str = "--precision quad") -> None:
 
 #: what may have stopped a run before its first output step, by model
 STUCK_HINTS = {"can": "extreme parameters, or phi near 0?",
-               "bicycle": "extreme parameters or speeds, or the steer near +-pi/2?"}
+               "bicycle": "extreme parameters or speeds?"}
 
 
 def run_simulate(req: RunRequest, warn: Warn = stderr_warning) -> tuple[Any, float]:

@@ -38,7 +38,7 @@ MoOpt = Annotated[Optional[str], typer.Option("--m-o", metavar="FLOAT", help=_CA
 TableOpt = Annotated[Optional[str], typer.Option("--table", metavar="rolling|frictionless", help=_CAN + "The table: rolling (no slip, default) or frictionless.")]
 SpeedOpt = Annotated[Optional[str], typer.Option("--speed", metavar="FLOAT", help=_BIKE + "Forward speed of the rear contact in m/s, |speed| <= 100 (default: the case's, 5).")]
 RollOpt = Annotated[Optional[str], typer.Option("--roll", metavar="FLOAT", help=_BIKE + "Initial lean (roll) angle in rad, |roll| < pi/3 (the fall); may use pi (default: the case's, 0.05).")]
-SteerOpt = Annotated[Optional[str], typer.Option("--steer", metavar="FLOAT", help=_BIKE + "Initial steer angle in rad; may use pi (default 0).")]
+SteerOpt = Annotated[Optional[str], typer.Option("--steer", metavar="FLOAT", help=_BIKE + "Initial steer angle in rad, |steer| < 80 degrees (the jackknife); may use pi (default 0).")]
 RollRateOpt = Annotated[Optional[str], typer.Option("--roll-rate", metavar="FLOAT", help=_BIKE + "Initial lean rate in rad/s, at most 100 in size (default 0).")]
 SteerRateOpt = Annotated[Optional[str], typer.Option("--steer-rate", metavar="FLOAT", help=_BIKE + "Initial steer rate in rad/s, at most 100 in size (default 0).")]
 ParamOpt = Annotated[Optional[list[str]], typer.Option("--param", metavar="NAME=VALUE", help=_BIKE + "A parameter by its name in Meijaard et al. (2007), Table 1 (w, c, lam, g, r_R, m_R, I_Rxx, ..., x_B, z_B, m_B, I_Bxx, ..., x_H, ..., r_F, m_F, I_Fxx, I_Fyy; SI units, lam in rad) or of a --mass (mass1, mass1.x, ...); may use pi, e.g. m_B=90 or lam=pi/10. Repeatable.")]

@@ -26,8 +26,8 @@ def simulate(body: Body,
              precision: Annotated[str, typer.Option("--precision", metavar="double|quad", help="double (default) or quad: the same equations in quadruple precision (34 digits, heyoka; ~200x slower; needs sodacan[precise]).")] = "double",
              output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE.nc", help="Write the trajectory to FILE.nc.")] = None,
              plot: Annotated[Optional[Path], typer.Option("--plot", metavar="FILE.png", help="Write a figure FILE.png (or .pdf, .svg).")] = None,
-             animate: Annotated[Optional[Path], typer.Option("--animate", metavar="FILE.gif", help="Write an animation FILE.gif (or .mp4 with ffmpeg); see 'sodacan animate' for options. The can only.")] = None,
-             view: Annotated[Optional[Path], typer.Option("--view", metavar="FILE.html", help="Write a self-contained 3D viewer FILE.html; see 'sodacan view'. The can only.")] = None,
+             animate: Annotated[Optional[Path], typer.Option("--animate", metavar="FILE.gif", help="Write an animation FILE.gif (or .mp4 with ffmpeg); see 'sodacan animate' for options.")] = None,
+             view: Annotated[Optional[Path], typer.Option("--view", metavar="FILE.html", help="Write a self-contained 3D viewer FILE.html; see 'sodacan view'.")] = None,
              as_json: JsonOpt = False) -> None:
     """Integrate one trajectory; report energy drift, steps and toppling (the bicycle: falling,
     and its constraint violation).
