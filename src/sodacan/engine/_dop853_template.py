@@ -10,6 +10,25 @@
 # dense output are those of scipy.integrate.DOP853 (Hairer, Norsett & Wanner, Solving
 # Ordinary Differential Equations I, 2nd ed., Sec. II.10; scipy/integrate/_ivp/rk.py),
 # ported line by line so that scipy is an exact oracle for the step sequence.
+#
+# Speed without changing a bit.  Every linear combination of the stages is accumulated
+# component by component in scipy's order of the stages, sum_j K[j, i] * a_j from j = 0,
+# but with the loop over the stages outside and the loop over the components inside:
+# the components are independent chains of additions that the compiler vectorises and
+# pipelines (the per-component inner loop was one serial chain of dependent additions,
+# ~4 cycles each, most of a step's cost outside the right-hand side).  Zero coefficients
+# of the tableau are skipped: adding the +-0 product K * 0 to a partial sum leaves it
+# unchanged (a partial sum that starts at +0 is never -0), so each component gets the
+# same operations, in the same order, with the same roundings as before: the same
+# results bit for bit for finite stages (tests/test_engine.py checks it against the
+# frozen earlier version, benchmarks/_baseline/).
+#
+# Error control of some components only.  A component whose atol is +inf has the scale
+# +inf: its error estimate adds nothing, and the norm is the root mean square over the
+# other components (n_err of them), as if the excluded ones were not there; a non-finite
+# estimate (inf/inf) still rejects the step.  With every atol finite this is scipy's norm.
+# Used for tangent vectors, which need not control the step (as CVODES's errconS = False
+# and the tangent integrators of DynamicalSystems.jl).
 # ---- common ----
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
@@ -33,23 +52,45 @@ _PROJECT_AFTER = 10_000
 @njit(cache=True, error_model="numpy")
 def _dense_eval(x, y_old, Fd, out):
     n = y_old.size
+    x1 = 1.0 - x
     for i in range(n):
-        acc = 0.0
-        for j in range(7):
-            acc += Fd[6 - j, i]
-            if j % 2 == 0:
-                acc *= x
-            else:
-                acc *= 1.0 - x
-        out[i] = acc + y_old[i]
+        out[i] = 0.0
+    for j in range(7):
+        w = x if j % 2 == 0 else x1
+        for i in range(n):
+            out[i] = (out[i] + Fd[6 - j, i]) * w
+    for i in range(n):
+        out[i] = out[i] + y_old[i]
 
 
 @njit(cache=True, error_model="numpy")
-def _rms_scaled(v, scale):
+def _combine(K, coef, m, n, acc):
+    # acc[i] = sum_{j < m} K[j, i] * coef[j], over j in order, zero coefficients skipped
+    for i in range(n):
+        acc[i] = 0.0
+    for j in range(m):
+        a = coef[j]
+        if a != 0.0:
+            for i in range(n):
+                acc[i] += K[j, i] * a
+
+
+@njit(cache=True, error_model="numpy")
+def _n_controlled(atol):
+    # components under error control: those with a finite atol (at least one)
+    m = 0
+    for i in range(atol.size):
+        if atol[i] < np.inf:
+            m += 1
+    return max(m, 1)
+
+
+@njit(cache=True, error_model="numpy")
+def _rms_scaled(v, scale, m):
     s = 0.0
     for i in range(v.size):
         s += (v[i] / scale[i]) ** 2
-    return math.sqrt(s / v.size)
+    return math.sqrt(s / m)
 
 
 # ---- per-system ----
@@ -57,11 +98,9 @@ def _rms_scaled(v, scale):
 def _stages__SUF__(t, y, h, p, K, tmp):
     n = y.size
     for s in range(1, _NS):
+        _combine(K, _A[s], s, n, tmp)
         for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += K[j, i] * _A[s, j]
-            tmp[i] = y[i] + h * acc
+            tmp[i] = y[i] + h * tmp[i]
         __F__(t + _C[s] * h, tmp, p, K[s])
 
 
@@ -69,23 +108,19 @@ def _stages__SUF__(t, y, h, p, K, tmp):
 def _dense_prepare__SUF__(t_old, y_old, y_new, f_new, h, p, K, tmp, Fd):
     n = y_old.size
     for s in range(_NS + 1, _NS + 4):
-        a = _AX[s - _NS - 1]
+        _combine(K, _AX[s - _NS - 1], s, n, tmp)
         for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += K[j, i] * a[j]
-            tmp[i] = y_old[i] + h * acc
+            tmp[i] = y_old[i] + h * tmp[i]
         __F__(t_old + _CX[s - _NS - 1] * h, tmp, p, K[s])
     for i in range(n):
         dy = y_new[i] - y_old[i]
         Fd[0, i] = dy
         Fd[1, i] = h * K[0, i] - dy
         Fd[2, i] = 2.0 * dy - h * (f_new[i] + K[0, i])
-        for r in range(4):
-            acc = 0.0
-            for j in range(16):
-                acc += _D[r, j] * K[j, i]
-            Fd[3 + r, i] = h * acc
+    for r in range(4):
+        _combine(K, _D[r], 16, n, Fd[3 + r])
+        for i in range(n):
+            Fd[3 + r, i] = h * Fd[3 + r, i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -94,11 +129,12 @@ def _initial_step__SUF__(t0, y0, f0, t1, direction, p, rtol, atol):
     interval = abs(t1 - t0)
     if interval == 0.0:
         return 0.0
+    m = _n_controlled(atol)
     scale = np.empty(n)
     for i in range(n):
         scale[i] = atol[i] + abs(y0[i]) * rtol
-    d0 = _rms_scaled(y0, scale)
-    d1 = _rms_scaled(f0, scale)
+    d0 = _rms_scaled(y0, scale, m)
+    d1 = _rms_scaled(f0, scale, m)
     if d0 < 1e-5 or d1 < 1e-5:
         h0 = 1e-6
     else:
@@ -107,7 +143,7 @@ def _initial_step__SUF__(t0, y0, f0, t1, direction, p, rtol, atol):
     y1 = y0 + h0 * direction * f0
     f1 = np.empty(n)
     __F__(t0 + h0 * direction, y1, p, f1)
-    d2 = _rms_scaled(f1 - f0, scale) / h0
+    d2 = _rms_scaled(f1 - f0, scale, m) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
@@ -170,6 +206,9 @@ def integrate__SUF__(y0, t0, t1, t_eval, p, rtol, atol, h_init, max_steps,
     y = y0.copy()
     y_new = np.empty(n)
     scale = np.empty(n)
+    a5 = np.empty(n)
+    a3 = np.empty(n)
+    n_err = _n_controlled(atol)
     cap = 64
     ev_t = np.empty(cap)
     ev_k = np.empty(cap, dtype=np.int64)
@@ -236,28 +275,23 @@ def integrate__SUF__(y0, t0, t1, t_eval, p, rtol, atol, h_init, max_steps,
             for i in range(n):
                 K[0, i] = f[i]
             _stages__SUF__(t, y, h, p, K, tmp)
+            _combine(K, _B, _NS, n, y_new)
             for i in range(n):
-                acc = 0.0
-                for j in range(_NS):
-                    acc += K[j, i] * _B[j]
-                y_new[i] = y[i] + h * acc
+                y_new[i] = y[i] + h * y_new[i]
             __F__(t + h, y_new, p, K[_NS])
             nfev += _NS
+            _combine(K, _E5, _NS + 1, n, a5)
+            _combine(K, _E3, _NS + 1, n, a3)
             e5 = 0.0
             e3 = 0.0
             for i in range(n):
                 scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
-                a5 = 0.0
-                a3 = 0.0
-                for j in range(_NS + 1):
-                    a5 += K[j, i] * _E5[j]
-                    a3 += K[j, i] * _E3[j]
-                e5 += (a5 / scale[i]) ** 2
-                e3 += (a3 / scale[i]) ** 2
+                e5 += (a5[i] / scale[i]) ** 2
+                e3 += (a3[i] / scale[i]) ** 2
             if e5 == 0.0 and e3 == 0.0:
                 err = 0.0
             else:
-                err = h_abs * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+                err = h_abs * e5 / math.sqrt((e5 + 0.01 * e3) * n_err)
             if not (err < np.inf):  # NaN or inf (a non-finite stage): shrink the step
                 err = np.inf
             if err < 1.0:
