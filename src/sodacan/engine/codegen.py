@@ -30,19 +30,23 @@ without SymPy or LLVM compilation.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
 import sys
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Any, Iterator
 
 from .._io import atomic_write
 
-__all__ = ["cache_dir", "load_engine_module", "generate_source", "integrators_source"]
+__all__ = ["cache_dir", "load_engine_module", "loaded_engine_module", "engine_template", "generate_source",
+           "integrators_source"]
 
 _TEMPLATE = Path(__file__).with_name("_dop853_template.py")
+#: the template :func:`load_engine_module` uses by default (:func:`engine_template` swaps it)
+_DEFAULT_TEMPLATE = [_TEMPLATE]
 _LOADED: dict[str, ModuleType] = {}
 
 
@@ -55,38 +59,58 @@ def cache_dir() -> Path:
     return Path(base) / "sodacan"
 
 
-def _key(model: Any, form: str) -> str:
+def _key(model: Any, form: str, template: Path = _TEMPLATE) -> str:
     import numba
 
     h = hashlib.sha256()
-    for f in (*model.source_files(), __file__, str(_TEMPLATE)):
+    for f in (*model.source_files(), __file__, str(template)):
         h.update(Path(f).read_bytes())
     h.update(f"{type(model).__name__}|{model.structure()!r}|{form}|{numba.__version__}|{sys.version_info[:2]}".encode())
     return h.hexdigest()[:16]
 
 
-_BY_STRUCTURE: dict[tuple[type, Any, str], ModuleType] = {}
+_BY_STRUCTURE: dict[tuple[type, Any, str, str], ModuleType] = {}
 
 
-def load_engine_module(model: Any, form: str | None = None) -> ModuleType:
+def loaded_engine_module(model: Any, form: str | None = None) -> ModuleType | None:
+    """The engine module of :func:`load_engine_module` if this process has loaded it
+    already, else None (nothing is generated or compiled)."""
+    return _BY_STRUCTURE.get((type(model), model.structure(), form or model.forms[0], str(_DEFAULT_TEMPLATE[-1])))
+
+
+@contextlib.contextmanager
+def engine_template(template: str | Path) -> Iterator[None]:
+    """Within the block, engines are built with another integrator template (the
+    benchmarks measure the integrator against its frozen earlier version this way)."""
+    _DEFAULT_TEMPLATE.append(Path(template))
+    try:
+        yield
+    finally:
+        _DEFAULT_TEMPLATE.pop()
+
+
+def load_engine_module(model: Any, form: str | None = None, *, template: str | Path | None = None) -> ModuleType:
     """The compiled engine module of a model in a form (generated if not cached).
 
     Keyed by the model's class, :meth:`~sodacan.model.base.Model.structure` and form:
-    models that differ only in parameter values share one module.
+    models that differ only in parameter values share one module.  ``template``: another
+    integrator template than :mod:`._dop853_template` (e.g. the frozen earlier version in
+    ``benchmarks/_baseline/``, against which the benchmarks and tests measure this one).
     """
     form = form or model.forms[0]
-    memo = (type(model), model.structure(), form)
+    template = _DEFAULT_TEMPLATE[-1] if template is None else Path(template)
+    memo = (type(model), model.structure(), form, str(template))
     if memo in _BY_STRUCTURE:  # hot path: no hashing of source files
         return _BY_STRUCTURE[memo]
     if form not in model.forms:
         raise ValueError(f"unknown form {form!r}; choose one of {model.forms}")
-    module = _load(model, form)
+    module = _load(model, form, template)
     _BY_STRUCTURE[memo] = module
     return module
 
 
-def _load(model: Any, form: str) -> ModuleType:
-    key = _key(model, form)
+def _load(model: Any, form: str, template: Path = _TEMPLATE) -> ModuleType:
+    key = _key(model, form, template)
     modname = f"sodacan_gen_{model.name}_{form}_{key}"
     if modname in _LOADED:
         return _LOADED[modname]
@@ -100,6 +124,12 @@ def _load(model: Any, form: str) -> ModuleType:
             "~4 for the bicycle; cached in %s)", model.name, directory)
         directory.mkdir(parents=True, exist_ok=True)
         source = model.engine_source(form)
+        if template != _TEMPLATE:  # the same right-hand sides with another integrator
+            tail = integrators_source()
+            if tail not in source:
+                raise ValueError(f"the {model.name} engine does not end with the integrators; template {template} "
+                                 "cannot replace them")
+            source = source.replace(tail, integrators_source(template))
         with atomic_write(path, suffix=".tmp") as tmp:  # concurrent workers never see half a file
             tmp.write_text(source)
     spec = importlib.util.spec_from_file_location(modname, path)
@@ -231,17 +261,22 @@ _SOLVE3 = [
     "    x2 = i20 * b0 + i21 * b1 + i22 * b2",
     "    return (x0, x1, x2), det, (i00, i01, i02, i10, i11, i12, i20, i21, i22)", ""]
 
+#: Gauss-Jordan inverse of a real or complex matrix, pivoting on the real parts: a
+#: complex-step evaluation takes the pivots of the real one (the bicycle's engine uses it so)
 _INVERT = [
     "@njit(cache=True, error_model='numpy')",
     "def _invert(Mi):",
-    "    \"\"\"Inverse by Gauss-Jordan elimination with partial pivoting (deterministic).\"\"\"",
+    "    \"\"\"Inverse by Gauss-Jordan elimination with partial pivoting on the real parts",
+    "    (deterministic; for a complex-step evaluation the same pivots as for the real one).\"\"\"",
     "    n = Mi.shape[0]",
     "    A = Mi.copy()",
-    "    inv = np.eye(n)",
+    "    inv = np.zeros_like(Mi)",
+    "    for c in range(n):",
+    "        inv[c, c] = 1.0",
     "    for c in range(n):",
     "        piv = c",
     "        for r in range(c + 1, n):",
-    "            if abs(A[r, c]) > abs(A[piv, c]):",
+    "            if abs(A[r, c].real) > abs(A[piv, c].real):",
     "                piv = r",
     "        if piv != c:",
     "            for k in range(n):",
@@ -432,11 +467,12 @@ def generate_source(system: Any, n_aux: int, q_names: tuple[str, ...]) -> str:
     return "\n".join(out)
 
 
-def integrators_source() -> str:
-    """The DOP853 integrator of :mod:`._dop853_template` instantiated for ``rhs_state``,
-    ``rhs_tangent`` and ``rhs_direction`` (``integrate_state``, ``integrate_tangent``,
-    ``integrate_direction``): the tail of every generated engine module."""
-    template = _TEMPLATE.read_text()
+def integrators_source(template: str | Path | None = None) -> str:
+    """The DOP853 integrator of :mod:`._dop853_template` (or of another ``template``)
+    instantiated for ``rhs_state``, ``rhs_tangent`` and ``rhs_direction``
+    (``integrate_state``, ``integrate_tangent``, ``integrate_direction``): the tail of
+    every generated engine module."""
+    template = Path(template or _TEMPLATE).read_text()
     common, per_system = template.split("# ---- per-system ----")
     out = [common.split("# ---- common ----")[1]]
     for fname, suf in (("rhs_state", "_state"), ("rhs_tangent", "_tangent"), ("rhs_direction", "_direction")):

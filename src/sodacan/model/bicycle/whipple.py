@@ -429,9 +429,9 @@ class Bicycle(Model):
     def _loaded_engine(self) -> Any:
         """The compiled engine module if this process has loaded it already (else None: the
         numpy equations are used rather than compiling for minutes)."""
-        from ...engine.codegen import _BY_STRUCTURE
+        from ...engine.codegen import loaded_engine_module
 
-        return _BY_STRUCTURE.get((type(self), self.structure(), self.forms[0]))
+        return loaded_engine_module(self)
 
     def diagnostics(self, states: np.ndarray) -> dict[str, float]:
         """``constraint_violation``: the largest height of the front contact above or below the
