@@ -595,3 +595,32 @@ def test_early_stop_never_hides_a_toppling():
     early = indicator_values(can, y0, 40.0, tol=1e-10, early_stop=EarlyStop())
     assert plain["toppled"] == early["toppled"] == 1 and np.isnan(early["t_stop"])
     assert all(plain[k] == early[k] or (np.isnan(plain[k]) and np.isnan(early[k])) for k in plain), plain
+
+
+# ---- error control of the state alone ------------------------------------------------------
+def test_cli_error_control_state_stores_the_runs_of_indicator_values(tmp_path, cli, early_maps):
+    """``--error-control state``: each point holds exactly the values of
+    ``indicator_values(..., error_control="state")`` (bit for bit), with fewer steps than
+    the default map and the same chaos verdicts on these three points; the setting is in
+    the fingerprint (a default store is another sweep), a default map has no such key."""
+    from sodacan.analysis.indicators import indicator_values
+
+    plain, _ = early_maps
+    store = tmp_path / "state.zarr"
+    p = cli("sweep", "--case", "fig3", "--vary", vary(EARLY_AXES[0]), "--t-end", "60", "--store", str(store),
+            "--workers", "1", "--error-control", "state", "--quiet")
+    assert p.returncode == 0, p.stderr
+    ds = open_map(store)
+    assert json.loads(ds.attrs["sodacan_sweep"])["error_control"] == "state"
+    for i, m_o in enumerate(ds.m_o.values):
+        r = indicator_values(FIG3.can.replace(m_o=float(m_o)), FIG3.state0, 60.0, tol=1e-10, error_control="state")
+        for k in ("max_exponent", "megno", "fli", "steps", "energy_drift"):
+            assert ds[k].values[i] == r[k], k
+    assert ds.steps.values.sum() < plain.steps.values.sum()
+    assert np.array_equal(ds.megno.values > 4, plain.megno.values > 4)
+    p = cli("sweep", "--case", "fig3", "--vary", vary(EARLY_AXES[0]), "--t-end", "60", "--store", str(store),
+            "--workers", "1", "--quiet")
+    assert p.returncode == 2 and "error_control" in p.stderr
+    bad = cli("sweep", "--case", "fig3", "--vary", vary(EARLY_AXES[0]), "--t-end", "60", "--store",
+              str(tmp_path / "bad.zarr"), "--error-control", "tangent")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--error-control" in bad.stderr

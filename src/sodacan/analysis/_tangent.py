@@ -37,6 +37,35 @@ RELAX_PAD = 0.05
 RELAX_MAX = 1e-8
 #: how ``J v`` is computed: names and the engine system of each
 TANGENTS = {"directional": "direction", "jacobian": "tangent"}
+#: which components control DOP853's step size: all (state and tangent vectors), or the state only
+ERROR_CONTROLS = ("all", "state")
+
+
+def check_error_control(error_control: str) -> str:
+    """The checked name of :data:`ERROR_CONTROLS`.
+
+    ``"all"``: the tangent vectors are in DOP853's error norm with the state (each
+    component within ``rtol = atol = tol``).  ``"state"``: only the state controls the
+    step; the tangent vectors are integrated on the state's steps by the same method
+    (their atol is +inf: :mod:`sodacan.engine._dop853_template`), as CVODES does with
+    ``errconS = False`` (Hindmarsh et al., ACM TOMS 31, 363 (2005), Sec. 3.2) and as the
+    tangent integrators of DynamicalSystems.jl do (Datseris, JOSS 3, 598 (2018)).  The
+    tangent's relative error then follows the state's (the variational equation has the
+    state's time scales), fewer steps are taken, and near-singular passages no longer
+    fail on the tangent's round-off; values differ from ``"all"`` beyond round-off.
+    """
+    if error_control not in ERROR_CONTROLS:
+        raise ValueError(f"error_control must be one of {', '.join(ERROR_CONTROLS)}, got {error_control!r}")
+    return error_control
+
+
+def tangent_atol(n_state: int, size: int, tol: float, error_control: str) -> float | np.ndarray:
+    """DOP853's ``atol`` of a state-and-tangent vector of ``size`` components."""
+    if error_control == "all":
+        return tol
+    atol = np.full(size, np.inf)
+    atol[:n_state] = tol
+    return atol
 
 
 def tangent_method(tangent: str | None, k: int) -> str:
@@ -71,9 +100,10 @@ class Advance:
 
 def advance(model: Any, Y0: np.ndarray, ta: float, tb: float, t_eval: np.ndarray, *, tol: float,
             h_init: float, events: Sequence[Event] = (), form: str | None = None,
-            system: str = "tangent") -> Advance:
+            system: str = "tangent", error_control: str = "all") -> Advance:
     """Integrate the tangent system from ``ta`` to ``tb`` (``t_eval`` inside ``(ta, tb]``);
-    ``system`` is ``"tangent"`` (by the Jacobian) or ``"direction"`` (:data:`TANGENTS`).
+    ``system`` is ``"tangent"`` (by the Jacobian) or ``"direction"`` (:data:`TANGENTS`),
+    ``error_control`` one of :data:`ERROR_CONTROLS` (:func:`check_error_control`).
 
     Returns rows at ``t_eval`` (plus the event state, if a terminal event stops it) and
     the final state; ``status`` as :func:`~sodacan.engine.solver.solve` (0, 1 or -1/-2 if
@@ -84,9 +114,13 @@ def advance(model: Any, Y0: np.ndarray, ta: float, tb: float, t_eval: np.ndarray
     ts: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     Y, t0, h = Y0, float(ta), float(h_init)
+
+    def atol(rt: float) -> float | np.ndarray:
+        return tangent_atol(model.n_state, Y0.size, rt, error_control)
+
     while True:
         sel = t_eval[(t_eval > t0) & (t_eval <= tb)]
-        sol = solve(model, Y, t0, tb, sel, rtol=tol, atol=tol, system=system, events=events,
+        sol = solve(model, Y, t0, tb, sel, rtol=tol, atol=atol(tol), system=system, events=events,
                     h_init=h, form=form)
         _add_stats(out, sol)
         if sol.status != -1:
@@ -98,7 +132,7 @@ def advance(model: Any, Y0: np.ndarray, ta: float, tb: float, t_eval: np.ndarray
         t1 = max(t0, sol.t_final - RELAX_PAD)
         if t1 > t0:
             sel1 = sel[sel <= t1]
-            sol1 = solve(model, Y, t0, t1, sel1, rtol=tol, atol=tol, system=system, events=events,
+            sol1 = solve(model, Y, t0, t1, sel1, rtol=tol, atol=atol(tol), system=system, events=events,
                          h_init=h, form=form)
             _add_stats(out, sol1)
             ts.append(sol1.t)
@@ -112,7 +146,7 @@ def advance(model: Any, Y0: np.ndarray, ta: float, tb: float, t_eval: np.ndarray
         sol2 = sol
         rt = tol
         for rt in _relaxed_tols(tol):
-            sol2 = solve(model, Y, t0, t2, sel2, rtol=rt, atol=rt, system=system, events=events,
+            sol2 = solve(model, Y, t0, t2, sel2, rtol=rt, atol=atol(rt), system=system, events=events,
                          h_init=h, form=form)
             _add_stats(out, sol2)
             if sol2.status != -1:
@@ -211,7 +245,7 @@ def qr_positive(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def renormalised(model: Any, y: np.ndarray, Q: np.ndarray, t_start: float, t_r: np.ndarray, *, tol: float,
                  h: float, totals: Totals, events: Sequence[Event] = (), form: str | None = None,
-                 t_eval_of: Any = None, system: str = "tangent") -> Any:
+                 t_eval_of: Any = None, system: str = "tangent", error_control: str = "all") -> Any:
     """Advance the state and the tangent frame ``Q`` (n x k) interval by interval.
 
     For each renormalisation time ``t_r[m]`` reached, yields ``(m, adv, y, Q, log_r)``:
@@ -219,7 +253,7 @@ def renormalised(model: Any, y: np.ndarray, Q: np.ndarray, t_start: float, t_r: 
     none), the state and re-orthonormalised frame at ``t_r[m]`` and ``log R_ii``.  Stops
     at the first interval that ends otherwise (toppling, failure), recording it in
     ``totals.status`` / ``totals.t_topple``; work counts accumulate in ``totals``.
-    ``system`` as :func:`advance`.
+    ``system`` and ``error_control`` as :func:`advance`.
     """
     n, k = Q.shape
     t_prev = float(t_start)
@@ -227,7 +261,7 @@ def renormalised(model: Any, y: np.ndarray, Q: np.ndarray, t_start: float, t_r: 
         tr = float(t_ren)
         t_eval = np.empty(0) if t_eval_of is None else t_eval_of(t_prev, tr)
         adv = advance(model, np.concatenate([y, Q.ravel(order="F")]), t_prev, tr, t_eval, tol=tol, h_init=h,
-                      events=events, form=form, system=system)
+                      events=events, form=form, system=system, error_control=error_control)
         totals.add(adv)
         if adv.status != 0:
             totals.status = adv.status

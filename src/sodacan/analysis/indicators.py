@@ -59,7 +59,7 @@ from .._version import __version__
 from ..engine.simulate import DEFAULT_TOL, check_run_args
 from ..engine.simulate import model_attrs
 from ..engine.solver import STATUS_MESSAGES
-from ._tangent import TANGENTS, Totals, initial_frame, renormalised, tangent_method
+from ._tangent import TANGENTS, Totals, check_error_control, initial_frame, renormalised, tangent_method
 from .lyapunov import renormalisation_times
 
 __all__ = ["chaos_indicators", "indicator_values", "megno", "fli", "initial_vector", "INDICATORS",
@@ -116,10 +116,11 @@ def fli(log_v: Any) -> np.ndarray:
 
 def _integrate(model: Any, state0: Sequence[float], t_end: float, *, tol: float, interval: float,
                dt: float, seed: int, stop_on_topple: bool, form: str | None,
-               early_stop: Any = None, tangent: str = "directional") -> dict[str, Any]:
+               early_stop: Any = None, tangent: str = "directional", error_control: str = "all") -> dict[str, Any]:
     """The tangent run: record of log |v|, states on the record, exponent, statistics
     (``early_stop``: an :class:`~sodacan.analysis.early_stop.EarlyStop` rule, or None)."""
     system = TANGENTS[tangent_method(tangent, 1)]
+    check_error_control(error_control)
     y0 = model.check_state(state0)
     check_run_args(t_end, dt, tol)
     if not (math.isfinite(interval) and interval > 0):
@@ -146,7 +147,7 @@ def _integrate(model: Any, state0: Sequence[float], t_end: float, *, tol: float,
 
     for m, adv, _, _, lr_all in renormalised(model, y0.copy(), Q, 0.0, t_r, tol=tol, h=0.0, totals=totals,
                                              events=events, form=form, t_eval_of=record_times,
-                                             system=system):
+                                             system=system, error_control=error_control):
         lr = float(lr_all[0])  # as max_exponent, to the bit
         with np.errstate(divide="ignore"):
             u = L + np.log(np.linalg.norm(adv.y[:, n:], axis=1))
@@ -177,7 +178,8 @@ def _integrate(model: Any, state0: Sequence[float], t_end: float, *, tol: float,
 
 def indicator_values(model: Any, state0: Sequence[float], t_end: float, *, tol: float = DEFAULT_TOL,
                      interval: float = 1.0, dt: float = RECORD_DT, seed: int = 0, stop_on_topple: bool = True,
-                     form: str | None = None, early_stop: Any = None, tangent: str = "directional") -> dict[str, Any]:
+                     form: str | None = None, early_stop: Any = None, tangent: str = "directional",
+                     error_control: str = "all") -> dict[str, Any]:
     """The final values only (what a chaos map stores per point), as a plain dict.
 
     Keys: ``max_exponent``, ``megno`` (``<Y>(t_final)``), ``megno_y`` (``Y(t_final)``),
@@ -191,7 +193,8 @@ def indicator_values(model: Any, state0: Sequence[float], t_end: float, *, tol: 
     ``t_stop`` is the time it stopped the run (NaN if it did not), also ``t_final``.
     """
     r = _integrate(model, state0, t_end, tol=tol, interval=interval, dt=dt, seed=seed,
-                   stop_on_topple=stop_on_topple, form=form, early_stop=early_stop, tangent=tangent)
+                   stop_on_topple=stop_on_topple, form=form, early_stop=early_stop, tangent=tangent,
+                   error_control=error_control)
     t, u = r["t"], r["u"]
     keep = t <= r["t_final"]
     t, u = t[keep], u[keep]
@@ -209,7 +212,7 @@ def indicator_values(model: Any, state0: Sequence[float], t_end: float, *, tol: 
 
 def chaos_indicators(model: Any, state0: Sequence[float], t_end: float, *, tol: float = DEFAULT_TOL,
                      interval: float = 1.0, dt: float = RECORD_DT, seed: int = 0, stop_on_topple: bool = True,
-                     form: str | None = None, tangent: str = "directional") -> Any:
+                     form: str | None = None, tangent: str = "directional", error_control: str = "all") -> Any:
     """MEGNO, FLI and the maximal Lyapunov exponent of one trajectory, with their histories.
 
     Parameters
@@ -238,6 +241,10 @@ def chaos_indicators(model: Any, state0: Sequence[float], t_end: float, *, tol: 
         How ``J v`` is computed (as :func:`~sodacan.analysis.lyapunov_spectrum`): the
         directional derivative (default, cheaper) or the full Jacobian; the same values
         to round-off.
+    error_control : ``"all"`` or ``"state"``
+        Which components control the step size: the state and the tangent vector
+        (default), or the state only (fewer steps; the tangent's error then follows the
+        state's): :func:`~sodacan.analysis._tangent.check_error_control`.
 
     Returns
     -------
@@ -261,7 +268,7 @@ def chaos_indicators(model: Any, state0: Sequence[float], t_end: float, *, tol: 
     import xarray as xr
 
     r = _integrate(model, state0, t_end, tol=tol, interval=interval, dt=dt, seed=seed,
-                   stop_on_topple=stop_on_topple, form=form, tangent=tangent)
+                   stop_on_topple=stop_on_topple, form=form, tangent=tangent, error_control=error_control)
     keep = r["t"] <= r["t_final"]
     t, u = r["t"][keep], r["u"][keep]
     if t.size >= 2 and r["t_final"] > 0:
@@ -282,6 +289,7 @@ def chaos_indicators(model: Any, state0: Sequence[float], t_end: float, *, tol: 
         "quad_passages": r["quad_passages"],
         "t_end_requested": float(t_end), "interval": float(interval), "dt": float(dt), "seed": int(seed),
         "rtol": tol, "atol": tol, "form": form or model.forms[0], "tangent": tangent,
+        "error_control": error_control,
         "sodacan_version": __version__,
         "method": "one tangent vector, QR renormalisation every interval (as max_exponent); MEGNO (Cincotta & "
                   "Simo 2000) and FLI (Froeschle, Lega & Gonczi 1997) from the record of log|v|",

@@ -41,7 +41,7 @@ from .._version import __version__
 from ..engine.simulate import DEFAULT_TOL, check_run_args
 from ..engine.simulate import model_attrs
 from ..engine.solver import STATUS_MESSAGES, solve
-from ._tangent import TANGENTS, Totals, initial_frame, renormalised, tangent_method
+from ._tangent import TANGENTS, Totals, check_error_control, initial_frame, renormalised, tangent_method
 
 __all__ = ["lyapunov_spectrum", "max_exponent", "renormalisation_times", "batch_uncertainty", "N_BATCHES"]
 
@@ -104,7 +104,7 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
                       transient: float = 0.0, tol: float = DEFAULT_TOL, k: int | None = None, seed: int = 0,
                       Q0: Any = None, n_batches: int = N_BATCHES, stop_on_topple: bool = True,
                       form: str | None = None, progress: Callable[[float], None] | None = None,
-                      tangent: str | None = None) -> Any:
+                      tangent: str | None = None, error_control: str = "all") -> Any:
     """Lyapunov exponents of a trajectory by repeated QR re-orthonormalisation.
 
     Parameters
@@ -144,6 +144,10 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
         vector, or the full Jacobian times ``V``.  Default: directional for ``k = 1``,
         the Jacobian for more.  The exponents agree to round-off (the chaotic orbit
         amplifies it beyond the predictability horizon, like any change of rounding).
+    error_control : ``"all"`` or ``"state"``
+        Which components control the step size: the state and the tangent vectors
+        (default), or the state only
+        (:func:`~sodacan.analysis._tangent.check_error_control`).
 
     Returns
     -------
@@ -200,6 +204,7 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
     if not (math.isfinite(transient) and 0 <= transient < t_end):
         raise ValueError(f"transient must be in [0, t_end), got {transient!r}")
     tangent = tangent_method(tangent, int(k))
+    check_error_control(error_control)
     events = model.events(stop_on_topple)
     progress = progress or (lambda f: None)
 
@@ -224,7 +229,8 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
     done = 0
     next_report = 0.0
     for m, _, y, Q, lr in renormalised(model, y, Q, float(transient), t_r, tol=tol, h=h, totals=totals,
-                                       events=events, form=form, system=TANGENTS[tangent]):
+                                       events=events, form=form, system=TANGENTS[tangent],
+                                       error_control=error_control):
         log_r[m] = lr
         states[m] = y
         done = m + 1
@@ -259,7 +265,7 @@ def lyapunov_spectrum(model: Any, state0: Sequence[float], t_end: float, *, inte
         "relaxed_passages": relaxed, "relaxed_at": np.asarray(relaxed_at, dtype=float), "tol_max": tol_max,
         "quad_passages": len(totals.quad_at), "quad_at": np.asarray(totals.quad_at, dtype=float),
         "n_batches": int(n_batches), "form": form or model.forms[0], "sodacan_version": __version__,
-        "tangent": tangent,
+        "tangent": tangent, "error_control": error_control,
     }
     progress(1.0)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -293,7 +299,7 @@ def max_exponent(model: Any, state0: Sequence[float], t_end: float, *, interval:
         ``e_psi``, which is invariant with exponent 0).
     **kwargs
         Passed on to :func:`lyapunov_spectrum` (``stop_on_topple``, ``form``,
-        ``progress``, ``n_batches``, ``tangent``).
+        ``progress``, ``n_batches``, ``tangent``, ``error_control``).
 
     Returns
     -------

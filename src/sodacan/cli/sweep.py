@@ -143,6 +143,7 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
           refine: Annotated[int, typer.Option("--refine", metavar="K", help="Then subdivide, K times, only the cells whose corners disagree (regular/chaotic by MEGNO, toppled, failed, or a --refine-jump): a fine grid of (N-1)*2^K+1 points per axis, computed where needed.")] = 0,
           refine_jump: Annotated[Optional[list[str]], typer.Option("--refine-jump", metavar="VAR=DELTA", help="With --refine: also subdivide where VAR (e.g. max_exponent) varies by more than DELTA over a cell's corners. Repeatable.")] = None,
           early_stop: Annotated[bool, typer.Option("--early-stop", help="Stop a point once its MEGNO is clearly chaotic (<Y> >= 8 at t >= 20), unless it may topple (E0 >= E* or phi(0) >= phi*), and store when (t_stop); off by default.")] = False,
+          error_control: Annotated[str, typer.Option("--error-control", metavar="all|state", help="Which components control the step size: the state and the tangent vector (all, default) or the state alone (state: ~14% fewer steps, the same verdicts on the Fig. 3 map, values differ beyond round-off).")] = "all",
           quiet: QuietOpt = False, as_json: JsonOpt = False) -> None:
     """Chaos map: max Lyapunov exponent, MEGNO/FLI, energy drift and toppling on a grid; resumable.
 
@@ -183,10 +184,12 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
     check_writable(store / ".zattrs" if store.is_dir() else store)
     inds = _indicators(indicator)
     refinement = _refinement(refine, refine_jump)
+    if error_control not in ("all", "state"):
+        raise InputError(f"--error-control {error_control!r}: expected all or state")
     try:
         result = run(can, y0, axes, horizon, store=store, tol=tolerance, interval=iv, dt=rec, seed=seed,
                      indicators=inds, workers=workers, scheduler=scheduler, progress=not quiet,
-                     early_stop=early_stop, refine=refinement)
+                     early_stop=early_stop, refine=refinement, error_control=error_control)
     except (ValueError, SweepError) as err:
         raise _sweep_error(err) from None
     except OSError as err:

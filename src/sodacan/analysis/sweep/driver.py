@@ -12,6 +12,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .._tangent import check_error_control
 from ..early_stop import EarlyStop
 from ..indicators import INDICATORS, RECORD_DT
 from .executors import make_executor
@@ -106,7 +107,8 @@ def sweep(model: Any, state0: Sequence[float], axes: Sequence[Axis | tuple[str, 
           dt: float = RECORD_DT, seed: int = 0, indicators: Sequence[str] = INDICATORS,
           stop_on_topple: bool = True, form: str | None = None, workers: int | None = None,
           scheduler: str | None = None, progress: bool | Callable[[int, int], None] = False,
-          early_stop: bool | EarlyStop = False, refine: int | Refinement = 0) -> SweepResult:
+          early_stop: bool | EarlyStop = False, refine: int | Refinement = 0,
+          error_control: str = "all") -> SweepResult:
     """Compute a chaos map (see :mod:`sodacan.analysis.sweep`).
 
     Parameters
@@ -151,6 +153,11 @@ def sweep(model: Any, state0: Sequence[float], axes: Sequence[Axis | tuple[str, 
         stored on the fine grid of ``(n - 1) 2^refine + 1`` points per axis with ``done``
         marking the computed points and ``level`` the level that computed each (see
         :mod:`sodacan.analysis.sweep.refine`).  0 (default): a plain map.
+    error_control : ``"all"`` or ``"state"``
+        Which components control each point's step size: the state and the tangent vector
+        (default), or the state alone (~14% fewer steps on the Fig. 3 map, the same
+        verdicts; values differ beyond round-off:
+        :func:`~sodacan.analysis._tangent.check_error_control`).
 
     Returns
     -------
@@ -171,13 +178,14 @@ def sweep(model: Any, state0: Sequence[float], axes: Sequence[Axis | tuple[str, 
     axes, y0, indicators = _check(model, state0, axes, t_end, tol=tol, interval=interval, dt=dt,
                                   indicators=indicators, workers=workers, scheduler=scheduler)
     rule = _early_stop_rule(early_stop)
+    check_error_control(error_control)
     refinement = _refinement(refine, axes, indicators, rule is not None)
     from ...engine.solver import engine_for
 
     engine = engine_for(model, form).__name__  # generates and compiles it once, here
     fingerprint = settings(model, y0, axes, t_end=t_end, tol=tol, interval=interval, dt=dt, seed=seed,
                            indicators=indicators, stop_on_topple=stop_on_topple, form=form, engine=engine,
-                           early_stop=rule, refine=refinement)
+                           early_stop=rule, refine=refinement, error_control=error_control)
     names = variables(indicators, early_stop=rule is not None)
     grid = axes if refinement is None else fine_axes(axes, refinement.levels)
     attrs: dict[str, Any] = {}
@@ -189,7 +197,7 @@ def sweep(model: Any, state0: Sequence[float], axes: Sequence[Axis | tuple[str, 
     empty = template(model, grid, [v for v in names if v != "level"], fingerprint, attrs=attrs,
                      extra={"level": LEVEL} if refinement is not None else None)
     run = point_run(model, t_end=t_end, tol=tol, interval=interval, dt=dt, seed=seed, stop_on_topple=stop_on_topple,
-                    form=form, engine=engine, early_stop=rule)
+                    form=form, engine=engine, early_stop=rule, error_control=error_control)
 
     executor = make_executor(workers, scheduler)
     writer = lock = None

@@ -112,7 +112,8 @@ def variables(indicators: Sequence[str], *, early_stop: bool = False) -> list[st
 
 def settings(model: Any, state0: Sequence[float], axes: Sequence[Axis], *, t_end: float, tol: float,
              interval: float, dt: float, seed: int, indicators: Sequence[str], stop_on_topple: bool,
-             form: str | None, engine: str, early_stop: Any = None, refine: Any = None) -> dict[str, Any]:
+             form: str | None, engine: str, early_stop: Any = None, refine: Any = None,
+             error_control: str = "all") -> dict[str, Any]:
     """The fingerprint of a sweep: everything its values depend on (the base value of a
     varied parameter or state component does not count).  Options that are off add no
     key, so a default sweep keeps the fingerprint it always had."""
@@ -125,7 +126,8 @@ def settings(model: Any, state0: Sequence[float], axes: Sequence[Axis], *, t_end
             "interval": float(interval), "dt": float(dt), "seed": int(seed), "indicators": list(indicators),
             "stop_on_topple": bool(stop_on_topple), "form": form or model.forms[0], "engine": engine,
             **({"early_stop": early_stop.to_dict()} if early_stop is not None else {}),
-            **({"refine": refine.to_dict()} if refine is not None else {})}
+            **({"refine": refine.to_dict()} if refine is not None else {}),
+            **({"error_control": error_control} if error_control != "all" else {})}
 
 
 def describe_mismatch(old: dict[str, Any], new: dict[str, Any]) -> str:
