@@ -25,15 +25,18 @@ the other initial values of Fig. 3), t = 200, as the README's map.
      directional one, ``--skip-floor`` to leave it out).
 
 2. **Cost per point.**  On a ``--cost-n`` squared subgrid of the same map, in this process,
-   one point after another, each point is run with ``indicator_values(...,
-   tangent="jacobian")`` at the map tolerance ``--cost-tol`` (default
-   :data:`~sodacan.analysis.sweep.MAP_TOL`): today's path, the full Jacobian, which is the
-   algorithm and the generated code of the engine before the directional right-hand side;
-   with ``tangent="directional"`` (the new default) at each tolerance of ``--tols`` and the
-   map tolerance; and, as the floor no way of computing ``J v`` can go below, the state
-   alone (same tolerance, record grid and toppling event, no tangent vector).  The runs
-   take turns going first.  Printed: CPU seconds per point, steps, the ratio against
-   today's path, and whether the verdicts (chaos and toppling) are today's.
+   one point after another, each point is run at the map tolerance ``--cost-tol`` (default
+   :data:`~sodacan.analysis.sweep.MAP_TOL`) with the algorithm of the day the maps issue
+   was filed, the baseline: ``indicator_values(..., tangent="jacobian")`` on the frozen
+   copy of the integrator of that day (``benchmarks/_baseline/``, the same right-hand
+   sides); with the Jacobian tangent on today's integrator (the same values bit for bit,
+   faster linear algebra); with ``tangent="directional"`` (the default) at each tolerance
+   of ``--tols``, with the tangent in the error norm (``error_control="all"``, the
+   default) and without (``"state"``); and, as the floor no way of computing ``J v`` can go
+   below, the state alone (same tolerance, record grid and toppling event, no tangent
+   vector).  The runs take turns going first.  Printed: CPU seconds per point, steps, the
+   ratio against the baseline, and whether the verdicts (chaos and toppling) are the
+   baseline's.
 
 Costs are CPU time (``time.process_time``, and ``getrusage`` of the sweep's worker
 processes, start-up included), not wall time: the machine may be shared.
@@ -57,7 +60,11 @@ import sodacan
 from sodacan.analysis import sweep as sw
 from sodacan.analysis.indicators import RECORD_DT, indicator_values
 from sodacan.cli.sweep import parse_axis
+from sodacan.engine.codegen import engine_template
 from sodacan.engine.solver import solve, time_grid
+
+#: the integrator as it was when the maps issue was filed (frozen copy): "today's algorithm"
+BASELINE_TEMPLATE = Path(__file__).with_name("_baseline") / "dop853_template_2026_12.py"
 
 THRESHOLD = 4.0
 
@@ -191,18 +198,29 @@ def _jacobian_point(task):
     return indicator_values(model, state0, T, tol=tol, tangent="jacobian")
 
 
+def _run_point(kind: str, model, y0, T: float, rt: float, grid: np.ndarray) -> dict[str, Any]:
+    if kind == "state":  # the floor: no tangent vector, same tolerance, record and events
+        sol = solve(model, np.concatenate([y0, np.zeros(len(model.aux_names))]), 0.0, T, grid,
+                    rtol=rt, atol=rt, events=model.events(True))
+        return {"steps": sol.steps}
+    if kind == "baseline":  # the issue's algorithm: the Jacobian tangent on the frozen integrator
+        with engine_template(BASELINE_TEMPLATE):
+            return indicator_values(model, y0, T, tol=rt, tangent="jacobian")
+    tangent, _, control = kind.partition("/")
+    return indicator_values(model, y0, T, tol=rt, tangent=tangent, error_control=control or "all")
+
+
 def cost(c, args) -> None:
     n, T, tol = args.cost_n, args.t_end, args.cost_tol
     tols = sorted({float(x) for x in args.tols.split(",")} | {tol})
     m_o = np.linspace(0.0, 0.4, n)
     phi = np.linspace(0.05, 0.6, n)
     i_phi = c.can.state_names.index("phi")
-    runs = [("jacobian", tol), *(("directional", t) for t in tols), ("state", tol)]
-    for tangent in ("directional", "jacobian"):  # load (compile) everything timed below
-        indicator_values(c.can, c.state0, 1.0, tol=tol, tangent=tangent)
-    solve(c.can, np.concatenate([c.state0, np.zeros(len(c.can.aux_names))]), 0.0, 1.0, np.array([0.5]), rtol=tol,
-          atol=tol, events=c.can.events(True))
+    runs = [("baseline", tol), ("jacobian", tol), *(("directional", t) for t in tols),
+            *(("directional/state", t) for t in tols), ("state", tol)]
     grid = time_grid(0.0, T, RECORD_DT)[1:]
+    for kind, rt in runs:  # load (compile) everything timed below
+        _run_point(kind, c.can, list(c.state0), 1.0, rt, grid[grid <= 1.0])
     spent = {r: 0.0 for r in runs}
     steps = {r: 0 for r in runs}
     same = {r: 0 for r in runs}
@@ -218,12 +236,7 @@ def cost(c, args) -> None:
                 run = runs[(j + k) % len(runs)]
                 kind, rt = run
                 t0 = time.process_time()
-                if kind == "state":  # the floor: no tangent vector, same tolerance, record and events
-                    sol = solve(model, np.concatenate([y0, np.zeros(len(model.aux_names))]), 0.0, T, grid,
-                                rtol=rt, atol=rt, events=model.events(True))
-                    out[run] = {"steps": sol.steps}
-                else:
-                    out[run] = indicator_values(model, y0, T, tol=rt, tangent=kind)
+                out[run] = _run_point(kind, model, y0, T, rt, grid)
                 spent[run] += time.process_time() - t0
                 steps[run] += out[run]["steps"]
                 if kind != "state":
@@ -237,20 +250,21 @@ def cost(c, args) -> None:
             k += 1
     base = spent[runs[0]] / k
     print(f"cost per point (CPU time), {n} x {n} subgrid of the same map, t = {T:g}, one process, runs interleaved; "
-          f"ratios against today's path (Jacobian tangent, tol {tol:g}):")
+          f"ratios against the issue's algorithm (Jacobian tangent on the frozen integrator of "
+          f"{BASELINE_TEMPLATE.name}, tol {tol:g}):")
     for run in runs:
         kind, rt = run
-        name = {"jacobian": "Jacobian tangent", "directional": "directional tangent",
-                "state": "the state alone (floor)"}[kind]
+        name = {"baseline": "issue's algorithm", "jacobian": "Jacobian tangent", "directional": "directional tangent",
+                "directional/state": "directional, state-ctrl", "state": "the state alone (floor)"}[kind]
         per = spent[run] / k
         agree = (f", same verdicts at {same[run]}/{k}; {passages[run][0]} relaxed passages "
                  f"({passages[run][1]} in quad), {passages[run][2]} failed" if kind != "state" else "")
         print(f"  {name:24s} tol {rt:5.0e}: {per:.3f} s/point, {steps[run] / k:6.0f} steps, "
               f"{spent[run] / steps[run] * 1e6:.2f} us/step; {base / per:.2f}x cheaper{agree}")
-    d = ("directional", tol)
-    print(f"  at tol {tol:g}: directional / Jacobian = {base / (spent[d] / k):.2f}x per point, "
-          f"{(spent[runs[0]] / steps[runs[0]]) / (spent[d] / steps[d]):.2f}x per step (target >= 3x per point); "
-          f"the state alone bounds any tangent method at {base / (spent[runs[-1]] / k):.2f}x")
+    for d in (("jacobian", tol), ("directional", tol), ("directional/state", tol)):
+        print(f"  at tol {tol:g}: {d[0]} against the issue's algorithm = {base / (spent[d] / k):.2f}x per point, "
+              f"{(spent[runs[0]] / steps[runs[0]]) / (spent[d] / steps[d]):.2f}x per step (target >= 3x per point)")
+    print(f"  the state alone bounds any tangent method at {base / (spent[runs[-1]] / k):.2f}x")
 
 
 def main() -> None:

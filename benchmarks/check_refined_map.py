@@ -1,6 +1,7 @@
 """How good is a refined map?  Its picture against plain computations at sampled fine points.
 
     python benchmarks/check_refined_map.py STORE.zarr [--computed 200] [--skipped 800] [--workers 2] [--seed 0]
+                                           [--this-engine]
 
 A map made with ``sodacan sweep ... --refine K`` computes only some points of its fine grid
 and draws the others from the nearest corner of the finest computed cell around them
@@ -38,6 +39,9 @@ CLASS_NAMES = {0: "regular", 1: "undecided", 2: "chaotic", 3: "toppled", 4: "fai
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("store")
+    ap.add_argument("--this-engine", action="store_true",
+                    help="compute with this sodacan's engine even if the store names another one (to check that an "
+                         "engine change keeps the values bit for bit)")
     ap.add_argument("--computed", type=int, default=200, help="sampled points the refinement computed")
     ap.add_argument("--skipped", type=int, default=800, help="sampled points it drew from a corner")
     ap.add_argument("--workers", type=int, default=2)
@@ -66,6 +70,10 @@ def main() -> None:
           f"({done.mean():.1%}); sampling {comp_idx.size} computed and {skip_idx.size} drawn points")
 
     model, state0 = map_origin(ds)
+    if args.this_engine:  # e.g. after an integrator change meant to keep every value bit for bit
+        from sodacan.engine.solver import engine_for
+
+        settings = {**settings, "engine": engine_for(model, settings["form"]).__name__}
     run = point_run(model, **{k: settings[k] for k in ("t_end", "tol", "interval", "dt", "seed", "stop_on_topple",
                                                         "form", "engine")})
     state0 = [0.0 if v is None else v for v in state0]  # varied components: set per point
