@@ -115,3 +115,13 @@ def browser_page(width: int = 1000, height: int = 700) -> Iterator[Any]:
             yield page
         finally:
             browser.close()
+
+
+def one_error_line(res) -> str:
+    """Exit code 2, a single ``sodacan: error: ...`` line on stderr, no traceback, no output."""
+    assert res.returncode == 2, (res.returncode, res.stdout, res.stderr)
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert lines[0].startswith("sodacan: error: ")
+    assert "Traceback" not in res.stderr and res.stdout == ""
+    return lines[0]

@@ -18,15 +18,7 @@ from sodacan import Bicycle
 from sodacan.analysis.sweep import open_map
 from sodacan.cases import PANNIER
 
-
-def one_error_line(res) -> str:
-    """Exit code 2, a single ``sodacan: error: ...`` line on stderr, no traceback, no output."""
-    assert res.returncode == 2, (res.returncode, res.stdout, res.stderr)
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1, res.stderr
-    assert lines[0].startswith("sodacan: error: ")
-    assert "Traceback" not in res.stderr and res.stdout == ""
-    return lines[0]
+from helpers import one_error_line
 
 
 def test_simulate_file_and_json_are_the_library_run_bit_for_bit(cli, tmp_path):
@@ -136,6 +128,32 @@ def test_sweep_over_lean_and_steer_starts_each_point_on_the_ground(cli, tmp_path
         for j, s in enumerate(ds["steer"].values):
             assert ds["E0"].values[i, j] == bike.energy(bike.upright(5.0, roll=float(r), steer=float(s)))
     assert np.all(ds.done.values == 1) and np.all(ds.status.values == 0)
+
+
+def test_sweep_over_the_geometry_starts_each_bicycle_on_the_ground(cli, tmp_path):
+    """``--steer 0.2 --vary lam=0.25:0.35:2 --vary r_R=0.25:0.3:2`` (steer axis tilt and rear
+    wheel radius, geometry parameters): the base state was made for the benchmark's
+    geometry, and with the handlebar turned its front wheel would float or sink (~1e-5 to
+    1e-4 m) on another one, and its rear wheel's rate would mean another speed on another
+    wheel.  Each point starts from that bicycle's own state for the base's speed, lean and
+    steer (``with_initial``), front wheel on the ground, at 5 m/s."""
+    store = tmp_path / "geometry.zarr"
+    res = cli("sweep", "--model", "bicycle", "--steer", "0.2", "--vary", "lam=0.25:0.35:2", "--vary",
+              "r_R=0.25:0.3:2", "--t-end", "1", "--workers", "1", "--quiet", "--store", str(store))
+    assert res.returncode == 0, res.stderr
+    ds = open_map(store)
+    base = Bicycle()
+    y_base = base.upright(5.0, roll=0.05, steer=0.2)
+    values = base.initial_values(y_base)
+    for i, lam in enumerate(ds["lam"].values):
+        for j, r_R in enumerate(ds["r_R"].values):
+            bike = base.replace(lam=float(lam), r_R=float(r_R))
+            y0 = bike.with_initial(y_base, values)
+            assert ds["E0"].values[i, j] == bike.energy(y0)
+            assert bike.diagnostics(y0[None, :])["constraint_violation"] < 1e-12
+            assert bike.diagnostics(y_base[None, :])["constraint_violation"] > 1e-6  # the base state does not fit
+            assert bike.initial_values(y0)["speed"] == pytest.approx(5.0, rel=1e-12)
+    assert np.all(ds.status.values == 0)
 
 
 def test_analyses_answer_for_the_bicycle_in_json(cli, tmp_path):

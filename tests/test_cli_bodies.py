@@ -13,15 +13,7 @@ import pytest
 
 from sodacan.analysis.sweep import open_map
 
-
-def one_error_line(res) -> str:
-    """Exit code 2, a single ``sodacan: error: ...`` line on stderr, no traceback."""
-    assert res.returncode == 2, (res.returncode, res.stdout, res.stderr)
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1, res.stderr
-    assert lines[0].startswith("sodacan: error: ")
-    assert "Traceback" not in res.stderr and res.stdout == ""
-    return lines[0]
+from helpers import one_error_line
 
 
 def test_simulate_with_a_mass_on_the_frictionless_table(cli):

@@ -278,3 +278,22 @@ def test_one_parameter_model_compiles():
     model = _HenonHeilesOneParameter()
     eng = engine_for(model)
     assert eng.energy(CHAOTIC, model.param_vector()) == pytest.approx(1 / 6, rel=1e-14)
+
+
+def test_initial_values_name_a_state_that_with_initial_gives_back():
+    """The interface's default ``initial_values`` reads the state components by name, and
+    ``with_initial(state, initial_values(state))`` is the state (Henon-Heiles and the can);
+    the bicycle's are its speed, lean, steer and rates, from which it rebuilds the same state
+    to rounding."""
+    from sodacan import Bicycle
+
+    for model, y in ((HenonHeiles(), [0.1, 0.2, -0.1, 0.3]), (sodacan.Can(m_o=0.3), [0.0, 0.3, 0.4, -0.8, 3.1, 0.0])):
+        values = model.initial_values(y)
+        assert list(values) == list(model.initial_names()) and list(values.values()) == y
+        assert np.array_equal(model.with_initial(y, values), y)
+    bike = Bicycle()
+    y = bike.upright(4.5, roll=0.1, steer=0.05, roll_rate=0.2)
+    values = bike.initial_values(y)
+    assert list(values) == list(bike.initial_names())
+    assert values["roll"] == 0.1 and values["steer"] == 0.05 and values["speed"] == pytest.approx(4.5, rel=1e-14)
+    assert np.allclose(bike.with_initial(y, values), y, rtol=1e-14, atol=1e-15)

@@ -215,6 +215,11 @@ class Model(ABC):
         :meth:`with_initial`)."""
         return self.state_names
 
+    def initial_values(self, state: Any) -> dict[str, float]:
+        """The :meth:`initial_names` of a state, by name (default: its components)."""
+        y = np.asarray(state, dtype=np.float64)
+        return {name: float(y[i]) for i, name in enumerate(self.state_names)}
+
     def with_initial(self, state: Any, changes: dict[str, float]) -> np.ndarray:
         """``state`` with some initial conditions (:meth:`initial_names`) changed; by default
         the components of those names are set.  ``ValueError`` naming the choices for an

@@ -53,13 +53,15 @@ def compute_point(task: Task) -> tuple[int, dict[str, Any]]:
 
 
 def point_run(model: Any, *, t_end: float, tol: float, interval: float, dt: float, seed: int,
-              stop_on_topple: bool, form: str | None, engine: str, early_stop: Any = None) -> dict[str, Any]:
+              stop_on_topple: bool, form: str | None, engine: str, early_stop: Any = None,
+              error_control: str = "all") -> dict[str, Any]:
     """The ``run`` of every task of a map (:func:`compute_point`): the keyword arguments of
     :func:`indicator_values`, the model's class (``module:name``) and the engine's name."""
     cls = type(model)
     return {"model_class": f"{cls.__module__}:{cls.__qualname__}", "t_end": float(t_end), "tol": float(tol),
             "interval": float(interval), "dt": float(dt), "seed": int(seed), "stop_on_topple": bool(stop_on_topple),
-            "form": form, "engine": engine, **({"early_stop": early_stop} if early_stop is not None else {})}
+            "form": form, "engine": engine, **({"early_stop": early_stop} if early_stop is not None else {}),
+            **({"error_control": error_control} if error_control != "all" else {})}
 
 
 def point_tasks(model: Any, state0: Sequence[float], axes: Sequence[Axis], run: dict[str, Any],
@@ -69,6 +71,7 @@ def point_tasks(model: Any, state0: Sequence[float], axes: Sequence[Axis], run: 
     grids = [a.values for a in axes]
     kinds = [axis_kind(model, a.name) for a in axes]
     base_state = tuple(float(x) for x in state0)
+    base_initial = model.initial_values(base_state)
     total = int(np.prod(shape))
     for flat in (range(total) if indices is None else indices):
         multi = np.unravel_index(int(flat), shape)
@@ -79,5 +82,10 @@ def point_tasks(model: Any, state0: Sequence[float], axes: Sequence[Axis], run: 
             warnings.simplefilter("ignore")
             point_model = model.replace(**changes) if changes else model
             spec = point_model.spec()
-        y = tuple(float(x) for x in point_model.with_initial(base_state, initial)) if initial else base_state
+        if changes:  # the base's initial conditions on this model: a bicycle of another geometry
+            # solves its pitch anew and keeps the speed (not the wheel's rate); the can's state
+            # is the base state with the varied components
+            y = tuple(float(x) for x in point_model.with_initial(base_state, {**base_initial, **initial}))
+        else:
+            y = tuple(float(x) for x in point_model.with_initial(base_state, initial)) if initial else base_state
         yield int(flat), spec, y, run
