@@ -75,7 +75,8 @@ def main() -> None:
 
         settings = {**settings, "engine": engine_for(model, settings["form"]).__name__}
     run = point_run(model, **{k: settings[k] for k in ("t_end", "tol", "interval", "dt", "seed", "stop_on_topple",
-                                                        "form", "engine")})
+                                                        "form", "engine")},
+                    error_control=settings.get("error_control", "all"))
     state0 = [0.0 if v is None else v for v in state0]  # varied components: set per point
     idx = np.concatenate([comp_idx, skip_idx])
     t0 = time.perf_counter()
