@@ -152,6 +152,7 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
     reported, and plot-map shows such points apart from the done ones.
     """
     from .._runs import check_axis, event_words
+    from ..analysis._tangent import ERROR_CONTROLS
     from ..analysis.indicators import RECORD_DT
     from ..analysis.sweep import MAP_TOL, SweepError
     from ..analysis.sweep import sweep as run
@@ -184,8 +185,8 @@ def sweep(vary: Annotated[Optional[list[str]], typer.Option("--vary", metavar="N
     check_writable(store / ".zattrs" if store.is_dir() else store)
     inds = _indicators(indicator)
     refinement = _refinement(refine, refine_jump)
-    if error_control not in ("all", "state"):
-        raise InputError(f"--error-control {error_control!r}: expected all or state")
+    if error_control not in ERROR_CONTROLS:
+        raise InputError(f"--error-control {error_control!r}: expected {' or '.join(ERROR_CONTROLS)}")
     try:
         result = run(can, y0, axes, horizon, store=store, tol=tolerance, interval=iv, dt=rec, seed=seed,
                      indicators=inds, workers=workers, scheduler=scheduler, progress=not quiet,
