@@ -85,7 +85,6 @@ def point_tasks(model: Any, state0: Sequence[float], axes: Sequence[Axis], run: 
         if changes:  # the base's initial conditions on this model: a bicycle of another geometry
             # solves its pitch anew and keeps the speed (not the wheel's rate); the can's state
             # is the base state with the varied components
-            y = tuple(float(x) for x in point_model.with_initial(base_state, {**base_initial, **initial}))
-        else:
-            y = tuple(float(x) for x in point_model.with_initial(base_state, initial)) if initial else base_state
+            initial = {**base_initial, **initial}
+        y = tuple(float(x) for x in point_model.with_initial(base_state, initial)) if initial else base_state
         yield int(flat), spec, y, run
