@@ -72,10 +72,16 @@ def _key(model: Any, form: str, template: Path = _TEMPLATE) -> str:
 _BY_STRUCTURE: dict[tuple[type, Any, str, str], ModuleType] = {}
 
 
+def _memo(model: Any, form: str | None, template: str | Path | None) -> tuple[type, Any, str, str]:
+    """The key of :data:`_BY_STRUCTURE`: class, structure, form and template (default: the current one)."""
+    return (type(model), model.structure(), form or model.forms[0],
+            str(_DEFAULT_TEMPLATE[-1] if template is None else Path(template)))
+
+
 def loaded_engine_module(model: Any, form: str | None = None) -> ModuleType | None:
     """The engine module of :func:`load_engine_module` if this process has loaded it
     already, else None (nothing is generated or compiled)."""
-    return _BY_STRUCTURE.get((type(model), model.structure(), form or model.forms[0], str(_DEFAULT_TEMPLATE[-1])))
+    return _BY_STRUCTURE.get(_memo(model, form, None))
 
 
 @contextlib.contextmanager
@@ -97,14 +103,13 @@ def load_engine_module(model: Any, form: str | None = None, *, template: str | P
     integrator template than :mod:`._dop853_template` (e.g. the frozen earlier version in
     ``benchmarks/_baseline/``, against which the benchmarks and tests measure this one).
     """
-    form = form or model.forms[0]
-    template = _DEFAULT_TEMPLATE[-1] if template is None else Path(template)
-    memo = (type(model), model.structure(), form, str(template))
+    memo = _memo(model, form, template)
     if memo in _BY_STRUCTURE:  # hot path: no hashing of source files
         return _BY_STRUCTURE[memo]
+    form = memo[2]
     if form not in model.forms:
         raise ValueError(f"unknown form {form!r}; choose one of {model.forms}")
-    module = _load(model, form, template)
+    module = _load(model, form, Path(memo[3]))
     _BY_STRUCTURE[memo] = module
     return module
 
