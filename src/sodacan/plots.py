@@ -32,6 +32,15 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 130) -> None:
         _plt().close(fig)
 
 
+def _finish(fig: Any, head: str, path: str | Path | None) -> Any:
+    """Title, layout and (if ``path``) the saved file of a run's figure."""
+    fig.suptitle(head, fontsize=11)
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
 def plot_simulation(ds: Any, path: str | Path | None = None, title: str | None = None) -> Any:
     """Six panels: phi(t); phi_dot(t); psi_dot and theta_dot (symmetric-log scale, for the
     spikes near phi ~ 0); the x-y path of G with the contact point's trace; the phase
@@ -70,11 +79,7 @@ def plot_simulation(ds: Any, path: str | Path | None = None, title: str | None =
                      f"m_o={a.get('m_o')}; tol={a.get('rtol')}")
     if a.get("toppled"):
         head += f"; toppled at t={a['t_topple']:.3f}"
-    fig.suptitle(head, fontsize=11)
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, head, path)
 
 
 def plot_bicycle_run(ds: Any, path: str | Path | None = None, title: str | None = None) -> Any:
@@ -121,8 +126,4 @@ def plot_bicycle_run(ds: Any, path: str | Path | None = None, title: str | None 
     head = title or f"bicycle, speed {speed[0]:.3g} m/s at t = 0; tol={a.get('rtol')}"
     if a.get("toppled") and title is None:
         head += f"; {result_event_words(a)[0]} at t={a['t_topple']:.3f}"
-    fig.suptitle(head, fontsize=11)
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, head, path)
